@@ -14,7 +14,9 @@ flywheel, arm pull; constant activation 0.75 at T_s = 0.02 s, pulses at 50 Hz, R
 change the result. ``--ocp``: the periodic-stroke OCP (24 strokes/min, 0.30 m; the OCP's
 softened plant, fesmsk.ocp.predictive.rowing): ``ocp_compile_s`` its plant compile,
 ``formulation_s`` the forward-simulation guess + formulation, ``build_s`` transcription + NLP,
-``solve_s`` IPOPT (issue 12's target: build + solve ≤ 5 s).
+``solve_s`` IPOPT (issue 12's target: build + solve ≤ 5 s), once from the default
+seat-tracking guess and once from the paced constant-activation guess (the baseline), with
+the speed-up ratio.
 """
 
 from __future__ import annotations
@@ -35,6 +37,10 @@ def main(argv=None) -> int:
                     help="also build and solve the periodic-stroke OCP (24 strokes/min, "
                          "0.30 m, docs/rowing.md)")
     ap.add_argument("--ocp-max-iter", type=int, default=500)
+    ap.add_argument("--guesses", nargs="+", default=["tracking", "fsc"],
+                    choices=["tracking", "fsc"],
+                    help="OCP guesses to time: 'tracking' (the default guess) and 'fsc' (the "
+                         "paced constant-activation guess, the baseline)")
     args = ap.parse_args(argv)
 
     from fesmsk.anthropometry import Subject
@@ -63,23 +69,33 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         ocp_plant = stroke_ocp_plant(Subject(1.80, 75.0, "male"))
         compile_s = time.perf_counter() - t0
-        try:
-            res = solve_stroke(ocp_plant, 24.0, 0.30, max_iter=args.ocp_max_iter)
+        totals = {}
+        for guess in args.guesses:
+            try:
+                res = solve_stroke(ocp_plant, 24.0, 0.30, max_iter=args.ocp_max_iter,
+                                   guess=guess)
+            except SolverError as exc:
+                st = getattr(exc, "stats", None) or {}
+                print(f"BENCHMARK rowing stroke_ocp guess={guess} "
+                      f"status={exc.status or 'failed'} "
+                      f"iterations={st.get('iterations', -1)} "
+                      f"wall_s={st.get('wall_time_s', math.nan):.2f}", flush=True)
+                continue
             sol, m = res.solution, res.metrics
             a = m["mean_activation"]
-            print(f"BENCHMARK rowing stroke_ocp status={sol.status} iterations={sol.iterations} "
+            totals[guess] = res.build_s + res.solve_s
+            print(f"BENCHMARK rowing stroke_ocp guess={guess} status={sol.status} "
+                  f"iterations={sol.iterations} "
                   f"ocp_compile_s={compile_s:.2f} formulation_s={res.formulation_s:.2f} "
                   f"build_s={res.build_s:.2f} solve_s={res.solve_s:.2f} "
-                  f"build_plus_solve_s={res.build_s + res.solve_s:.2f} "
+                  f"build_plus_solve_s={totals[guess]:.2f} "
                   f"s_per_iteration={res.solve_s / max(sol.iterations, 1):.3f} "
                   f"seat_travel_m={m['achieved']['seat_travel_m']:.4f} "
                   f"mean_activation_Q={a['quadriceps']:.3f} mean_activation_H="
-                  f"{a['hamstrings']:.3f}", flush=True)
-        except SolverError as exc:
-            st = getattr(exc, "stats", None) or {}
-            print(f"BENCHMARK rowing stroke_ocp status={exc.status or 'failed'} "
-                  f"iterations={st.get('iterations', -1)} "
-                  f"wall_s={st.get('wall_time_s', math.nan):.2f}", flush=True)
+                  f"{a['hamstrings']:.3f} objective={sol.objective:.6f}", flush=True)
+        if "tracking" in totals and "fsc" in totals:
+            print(f"BENCHMARK rowing stroke_ocp_speedup tracking_vs_fsc_guess="
+                  f"{totals['fsc'] / totals['tracking']:.1f}x", flush=True)
     return 0
 
 

@@ -53,9 +53,13 @@ def test_stroke_formulation(plant):
     assert {a for a, _, _ in per.pairs} == set(plant.state_names) - set(WORK)
     assert f.x_guess.shape == (151, plant.nx) and f.u_guess.shape == (150, plant.np_)
     assert np.all(f.x_guess[0, [plant.state_index(w) for w in WORK]] == 0.0)
-    # the guess is a rowing stroke: the seat travels most of the rail
+    # the guess is the third stroke of the seat-tracking simulation: close to the target
+    # stroke (the analytic reference, seat_reference) and nearly periodic
     s = f.x_guess[:, plant.state_index("seat")]
-    assert s.max() - s.min() > 0.3
+    ref = np.array(f.goal("seat_tracking").reference)
+    assert np.sqrt(np.mean((s - ref) ** 2)) < 0.02
+    assert abs(s.max() - s.min() - 0.30) < 0.03
+    assert abs(s[-1] - s[0]) < 2e-3
     with pytest.raises(InputError, match="seat_travel_m"):
         build_stroke_problem(plant, 20.0, 0.6, guess=(f.x_guess, f.u_guess))
 

@@ -14,18 +14,27 @@ activation is the same for both legs"). Implementations:
   Recovery: hamstrings), u < 0 its antagonist ("a negative output stimulates the muscles
   which decelerate the movement"); |u| ≤ ``u_max``. Catch and Handle Pull hold at
   ``hold_level`` as the constant controller. The gains are ASSUMED (the seed gives none).
+- :class:`SeatTrackingLaw` — fesmsk's PD tracking of a periodic seat reference
+  s_ref(t) = s_0 + X (1 − cos 2πt/T)/2 (the stroke OCP's target, fesmsk.ocp.predictive.rowing):
+  u = K_p (s_ref − s) + K_d (ṡ_ref − ṡ), u > 0 quadriceps (the seat moves back), u < 0
+  hamstrings, |u| ≤ ``u_max``; it ignores the stroke state (time, not events, sets the
+  phase). Its use: the forward simulation that starts the stroke OCP close to the target
+  stroke (docs/rowing.md). Gains ASSUMED (K_p = 40 /m, K_d = 4 s/m: within 1 cm RMS of the
+  reference after two strokes on the nominal 1.80 m subject).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 from fesmsk.control.rowing_stroke import CATCH, DRIVE, HANDLE_PULL, RECOVERY
 from fesmsk.errors import check_range
 
-__all__ = ["RowingMeasurement", "ConstantRowingLaw", "PDRowingLaw"]
+__all__ = ["RowingMeasurement", "ConstantRowingLaw", "PDRowingLaw", "SeatTrackingLaw"]
 
 
 @dataclass(frozen=True)
@@ -99,3 +108,41 @@ class PDRowingLaw:
                 "u_max": self.u_max, "hold_level": self.hold, "ts_s": self.ts_s,
                 "source": "Davoodi & Andrews 2003 (structure, via Ramos 2017 sec. 3.2); "
                           "gains ASSUMED"}
+
+
+class SeatTrackingLaw:
+    """PD tracking of the periodic seat reference (module docstring)."""
+
+    name = "seat_tracking"
+
+    def __init__(self, period_s: float, catch_m: float, travel_m: float,
+                 kp_per_m: float = 40.0, kd_s_per_m: float = 4.0, u_max: float = 1.0,
+                 ts_s: float = 0.02):
+        self.period_s = check_range("period_s", period_s, 0.5, 20.0, "s")
+        self.catch_m = float(catch_m)
+        self.travel_m = check_range("travel_m", travel_m, 0.0, 1.0, "m")
+        self.kp = check_range("kp_per_m", kp_per_m, 0.0, 1e4, "1/m")
+        self.kd = check_range("kd_s_per_m", kd_s_per_m, 0.0, 1e3, "s/m")
+        self.u_max = check_range("u_max", u_max, 0.0, 1.0)
+        self.ts_s = float(ts_s)
+
+    def reset(self) -> None:
+        pass
+
+    def reference(self, t_s: float) -> tuple[float, float]:
+        """(s_ref, ṡ_ref) at ``t_s``."""
+        w = 2.0 * math.pi / self.period_s
+        return (self.catch_m + 0.5 * self.travel_m * (1.0 - math.cos(w * t_s)),
+                0.5 * self.travel_m * w * math.sin(w * t_s))
+
+    def update(self, m: RowingMeasurement) -> tuple[float, float]:
+        s_ref, v_ref = self.reference(m.t_s)
+        u = self.kp * (s_ref - m.seat_m) + self.kd * (v_ref - m.seat_velocity_m_s)
+        u = float(np.clip(u, -self.u_max, self.u_max))
+        return max(u, 0.0), max(-u, 0.0)
+
+    def describe(self) -> dict:
+        return {"kind": self.name, "period_s": self.period_s, "catch_m": self.catch_m,
+                "travel_m": self.travel_m, "kp_per_m": self.kp, "kd_s_per_m": self.kd,
+                "u_max": self.u_max, "ts_s": self.ts_s,
+                "source": "fesmsk: PD on s_ref(t) (the stroke OCP's target); gains ASSUMED"}

@@ -17,8 +17,14 @@ with s_0 = ``seat_min_m`` + ``catch_offset_m`` (the catch just off the front sto
 muscle is pulsed at every interval (a zero amplitude is a sub-threshold pulse), so the
 calcium is the train's periodic steady state (60-pulse pre-roll). The reference is a target,
 not a constraint: the optimum reports the achieved travel and rate. The guess is a forward
-simulation (:func:`simulation_guess`): the constant-activation FSC (0.5, else 0.75) paced at
-the target rate, its last complete stroke resampled onto the nodes.
+simulation on the same plant (:func:`tracking_guess`, default): fesmsk's PD tracking law of
+s_ref (:class:`fesmsk.control.rowing_laws.SeatTrackingLaw`, every muscle pulsed at every
+interval as in the OCP, no arm pull) run for ``GUESS_PERIODS`` = 3 strokes from rest; its
+third stroke, sampled at the pulse instants (no time scaling), is the guess. The older guess
+(``guess="fsc"``, :func:`simulation_guess`: the constant-activation FSC paced at the target
+rate, its last stroke time-scaled onto the nodes) is kept as the benchmark's baseline: it
+starts IPOPT at a primal infeasibility of 121 (vs 0.6) and takes 251 iterations instead of 23
+to the same optimum (docs/rowing.md).
 
 **What the OCP smooths (OCP-only, documented choice).** The OCP runs on the same compiled
 plant family (:func:`fesmsk.plants.compile_plant` of a :class:`RowingPlantSpec`), with the
@@ -52,7 +58,8 @@ from fesmsk.errors import InputError, check_range
 from fesmsk.ocp.predictive import goals as G
 from fesmsk.ocp.predictive.formulation import Formulation
 
-__all__ = ["build_stroke_problem", "simulation_guess", "ROWING_WEIGHTS", "seat_reference",
+__all__ = ["build_stroke_problem", "simulation_guess", "tracking_guess", "GUESS_KINDS",
+           "ROWING_WEIGHTS", "seat_reference",
            "OCP_SMOOTHING", "ocp_spec_kwargs", "stroke_ocp_plant", "StrokeResult",
            "solve_stroke", "stroke_metrics", "replay_stroke", "MUSCLE_GROUPS",
            "TRAVEL_TOLERANCE_REL", "PERIOD_TOLERANCE_REL"]
@@ -61,8 +68,13 @@ __all__ = ["build_stroke_problem", "simulation_guess", "ROWING_WEIGHTS", "seat_r
 #: stimulated legs row; with 0.1 the arms did ~70 J of the stroke's work (docs/rowing.md)
 ROWING_WEIGHTS = {"track": 1e2, "effort": 1.0, "arm": 10.0}
 PREROLL_PULSES = 60
-#: constant activations of the guess simulation, tried in order until it completes two strokes
+#: constant activations of the FSC guess simulation, tried in order until it completes two
+#: strokes
 GUESS_ACTIVATIONS = (0.5, 0.75)
+#: strokes the tracking guess simulates; the last one is the guess (the second is not yet
+#: periodic: 133 instead of 23 iterations)
+GUESS_PERIODS = 3
+GUESS_KINDS = ("tracking", "fsc")
 WORK = ("work_J", "arm_work_J", "drag_work_J", "clutch_loss_J")
 #: OCP-only softening of the ergometer's contact elements (module docstring)
 OCP_SMOOTHING = {"stop_stiffness_N_per_m2": 2e6, "clutch_gain_Nms": 0.1,
@@ -157,11 +169,47 @@ def simulation_guess(plant, stroke_rate_spm: float, n_intervals: int, activation
     return X, np.column_stack([P, arm])
 
 
+def tracking_guess(plant, n_intervals: int, catch_m: float, travel_m: float,
+                   frequency_hz: float = 50.0, periods: int = GUESS_PERIODS, **law_kwargs):
+    """(X (N+1, nx), P (N, n_controls)) from a forward simulation of the PD seat-tracking law
+    (:class:`~fesmsk.control.rowing_laws.SeatTrackingLaw`, ``law_kwargs`` its gains) on
+    ``plant``: its last of ``periods`` strokes of N/f seconds, states at the N+1 pulse instants
+    and the pulse amplitudes ρ of every muscle at each (the Ding-linear stimulator pulses every
+    muscle, width p_d0 for a zero intensity, as the OCP does); no arm pull."""
+    from fesmsk.control.rowing_laws import SeatTrackingLaw  # noqa: PLC0415
+    from fesmsk.control.rowing_loop import ArmPullProfile, RowingClosedLoop  # noqa: PLC0415
+    from fesmsk.control.rowing_stroke import thresholds_of_plant  # noqa: PLC0415
+    from fesmsk.control.stimulator import DingLinearStimulator  # noqa: PLC0415
+    from fesmsk.studies.rowing import run_rowing  # noqa: PLC0415
+
+    h = 1.0 / frequency_hz
+    T = n_intervals * h
+    if int(periods) < 1:
+        raise InputError("periods", periods, "must be >= 1")
+    law = SeatTrackingLaw(T, catch_m, travel_m, ts_s=h, **law_kwargs)
+    prog = RowingClosedLoop(plant, law, DingLinearStimulator(frequency_hz=frequency_hz),
+                            thresholds_of_plant(plant), arm=ArmPullProfile(peak_force_N=0.0))
+    traj = run_rowing(plant, prog, int(periods) * T + 0.5 * h, output_dt_s=h)
+    t_start = (int(periods) - 1) * T
+    tn = t_start + h * np.arange(n_intervals + 1)
+    X = np.column_stack([np.interp(tn, traj.t_s, traj.states[n]) for n in plant.state_names])
+    for n in WORK:
+        i = plant.state_index(n)
+        X[:, i] -= X[0, i]
+    pl = traj.pulses
+    rho = plant.controls_of_widths(pl.width_s)
+    k = np.searchsorted(pl.t_s, tn[:-1] - 1e-9)          # the pulse at each node
+    if k.size and k[-1] >= pl.t_s.size:
+        raise InputError("guess", pl.t_s.size, "the tracking simulation ended early")
+    return X, np.column_stack([rho[k], np.zeros(n_intervals)])
+
+
 def build_stroke_problem(plant, stroke_rate_spm: float = 20.0, seat_travel_m: float = 0.30, *,
                          frequency_hz: float = 50.0, catch_offset_m: float = 0.02,
-                         weights: dict | None = None, guess=None,
+                         weights: dict | None = None, guess="tracking",
                          seat_margin_m: float = 0.005) -> Formulation:
-    """Formulation of the periodic stroke (module docstring)."""
+    """Formulation of the periodic stroke (module docstring). ``guess``: ``'tracking'``
+    (:func:`tracking_guess`), ``'fsc'`` (:func:`simulation_guess`) or (X, P) arrays."""
     if getattr(plant, "kind", "") != "rowing":
         raise InputError("plant.kind", getattr(plant, "kind", None), "must be 'rowing'")
     spm = check_range("stroke_rate_spm", stroke_rate_spm, 5.0, 40.0, "strokes/min")
@@ -191,7 +239,12 @@ def build_stroke_problem(plant, stroke_rate_spm: float = 20.0, seat_travel_m: fl
                                pairs=tuple((s, s, 0.0) for s in plant.state_names
                                            if s not in WORK)))
     lo, hi, sc = _bounds(plant, check_range("seat_margin_m", seat_margin_m, 0.0, 0.05, "m"))
-    if guess is None:
+    if isinstance(guess, str):
+        from fesmsk.errors import check_choice  # noqa: PLC0415
+        check_choice("guess", guess, GUESS_KINDS)
+    if guess == "tracking":
+        guess = tracking_guess(plant, n, s0, X_t, f_hz)
+    elif guess == "fsc":
         for k, act in enumerate(GUESS_ACTIVATIONS):   # a heavier subject may stall at 0.5
             try:
                 guess = simulation_guess(plant, spm, n, activation=act)
