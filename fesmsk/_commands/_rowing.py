@@ -39,17 +39,15 @@ def run(args) -> int:
     if args.controller not in ("constant", "pd", "fuzzy", "attractor"):
         raise InputError("--controller", args.controller, "for rowing one of constant, pd, "
                          "fuzzy, attractor")
-    if args.params is not None:
-        raise InputError("--params", args.params, "identified subjects are not wired to the "
-                         "rowing plant yet; give --height-m, --mass-kg, --sex")
     duration = check_range("duration_s", 10.0 if args.duration_s is None else args.duration_s,
                            0.1, 3600.0, "s")
     check_range("activation", args.activation, 0.0, 1.0)
     outs = OutputSet(args.out, "simulate").begin()   # checked and locked before the run
-    subject = _subject(args)[0]
+    subject, ident, _ = _subject(args)
     preset = args.preset or "ramos2017_rowing"
     fes = 1.0 if args.fes_strength is None else args.fes_strength
-    plant = rowing_plant(subject, preset=preset, fes_strength=fes, passive=args.passive)
+    plant = rowing_plant(subject, preset=preset, fes_strength=fes, passive=args.passive,
+                         params=ident)
     arm = ArmPullProfile(peak_force_N=args.arm_peak_force_n, duration_s=args.arm_pull_s)
     extra = {"hold_level": args.activation} if args.controller in ("pd", "fuzzy") else {}
     kind, rate = args.controller, args.stroke_rate_spm
@@ -79,7 +77,8 @@ def run(args) -> int:
     summary = {"subject": {"height_m": subject.height_m, "mass_kg": subject.mass_kg,
                            "sex": subject.sex, "table": subject.table,
                            "segment_lengths_m": dict(subject.segment_lengths_m),
-                           "muscles": list(plant.muscles), "passive": plant.spec.passive},
+                           "muscles": list(plant.muscles), "passive": plant.spec.passive,
+                           "actuation": plant.spec.actuation, "params": args.params},
                "ergometer": "rowing",
                "geometry": {"kind": "rowing", "preset": preset, **{
                    k: getattr(g, k) for k in ("hip_height_m", "seat_min_m", "seat_max_m",
@@ -120,6 +119,12 @@ def add_rowing_optimise_args(p) -> None:
     r.add_argument("--stim-frequency-hz", type=number(10.0, 100.0, "Hz"), default=50.0,
                    help="rowing stimulation frequency (Hz, default 50; one amplitude per "
                         "pulse and muscle)")
+    r.add_argument("--catch-offset-m", type=number(0.0, 0.3, "m"), default=0.02,
+                   help="the stroke's catch behind the front rail stop (m, default 0.02): "
+                        "where on the rail the target stroke lies")
+    r.add_argument("--arm-weight", type=number(0.0, 1e3), default=10.0,
+                   help="weight of the voluntary arm effort (default 10: the stimulated legs "
+                        "row; lower lets the arms pull)")
 
 
 def optimise_columns(plant, f, sol, duration_s: float) -> dict:
@@ -179,7 +184,7 @@ def run_optimise(args) -> int:
     import numpy as np
 
     from fesmsk._commands._plant import _subject
-    from fesmsk.errors import InputError, check_range
+    from fesmsk.errors import check_range
     from fesmsk.io.atomic import write_csv, write_json
     from fesmsk.io.opensim import write_mot
     from fesmsk.io.outset import OutputSet
@@ -187,22 +192,22 @@ def run_optimise(args) -> int:
                                               stroke_ocp_plant)
     from fesmsk.viz.rowing_plots import plot_rowing
 
-    if getattr(args, "params", None) is not None:
-        raise InputError("--params", args.params, "identified subjects are not wired to the "
-                         "rowing plant yet; give --height-m, --mass-kg, --sex")
     check_range("max_iter", args.max_iter, 1, 100000)
     check_range("stroke_rate_spm", args.stroke_rate_spm, 5.0, 40.0, "strokes/min")
     period = 60.0 / args.stroke_rate_spm
     duration = check_range("duration_s", args.duration_s, period - 0.5 / args.stim_frequency_hz,
                            3600.0, "s (at least one stroke)")
     outs = OutputSet(args.out, "optimise").begin()   # checked and locked before the solve
-    subject = _subject(args)[0]
+    subject, ident, _ = _subject(args)
     preset = getattr(args, "preset", None) or "ramos2017_rowing"
     fes = 1.0 if getattr(args, "fes_strength", None) is None else args.fes_strength
     plant = stroke_ocp_plant(subject, preset=preset, fes_strength=fes,
-                             passive=getattr(args, "passive", None) or "silder2007")
+                             passive=getattr(args, "passive", None) or "silder2007",
+                             params=ident)
     res = solve_stroke(plant, args.stroke_rate_spm, args.seat_travel_m,
                        frequency_hz=args.stim_frequency_hz, max_iter=args.max_iter,
+                       catch_offset_m=args.catch_offset_m,
+                       weights={"arm": args.arm_weight},
                        progress=not args.no_progress)        # SolverError -> exit 2
     f, sol, m = res.formulation, res.solution, res.metrics
     rep = replay_stroke(plant, f, sol, strokes=1)
@@ -229,7 +234,9 @@ def run_optimise(args) -> int:
             "method": sol.method, "objective": sol.objective, "cost_terms": sol.cost_terms,
             "formulation_s": res.formulation_s, "build_s": res.build_s, "solve_s": res.solve_s,
             "subject": {"height_m": subject.height_m, "mass_kg": subject.mass_kg,
-                        "sex": subject.sex, "muscles": list(plant.muscles)},
+                        "sex": subject.sex, "muscles": list(plant.muscles),
+                        "actuation": plant.spec.actuation,
+                        "params": getattr(args, "params", None)},
             "preset": preset, "ocp_smoothing": dict(OCP_SMOOTHING),
             "frequency_hz": f.meta["frequency_hz"], "weights": f.meta["weights"],
             "duration_s": duration, "strokes_written": int(max(cols["stroke"])),

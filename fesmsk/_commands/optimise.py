@@ -28,8 +28,9 @@ result there is kept and marked stale (STALE.json) if the run fails.
 rowing (--ergometer rowing): one periodic stroke at --stroke-rate-spm with --seat-travel-m of
 seat travel, minimising 1e2 seat tracking + effort (mean squared pulse amplitudes, 8 muscles,
 one amplitude per pulse at 50 Hz) + arm effort, on the rowing plant with softened stops and
-clutch (docs/rowing.md, "Predictive stroke"); the guess is a paced constant-activation
-simulation. The optimum is repeated over --duration-s. Writes DIR/trajectory.csv,
+clutch (docs/rowing.md, "Predictive stroke"); the guess is a forward simulation of a PD law
+tracking the target stroke; with --params the identified quadriceps/hamstrings knee-torque
+map of the subject replaces Ramos's Hill muscles. The optimum is repeated over --duration-s. Writes DIR/trajectory.csv,
 summary.json (ipopt_status, achieved vs target, target_met), motion.mot and optimal.png
 (the same output-set rules):
   fesmsk optimise --ergometer rowing --height-m 1.80 --mass-kg 75 --sex male \\

@@ -20,7 +20,7 @@ from fesmsk.plants.spec import (ACTUATIONS, CHANNELS, COELHO_MUSCLES, DEFAULT_FE
                                 PASSIVE_MODELS, CyclingPlantSpec, MuscleDrive)
 
 __all__ = ["Plant", "CyclingPlantSpec", "MuscleDrive", "compile_plant", "nominal_cycling_spec",
-           "identified_cycling_spec", "torque_crank_plant", "COELHO_MUSCLES",
+           "identified_cycling_spec", "identified_rowing_spec", "torque_crank_plant", "COELHO_MUSCLES",
            "RowingPlantSpec", "RAMOS2017_ROWING_MUSCLES", "nominal_rowing_spec",
            "DEFAULT_FES_STRENGTH", "PASSIVE_MODELS", "ACTUATIONS", "CHANNELS", "muscle_channel"]
 
@@ -75,6 +75,24 @@ def nominal_rowing_spec(table, geometry, muscles=RAMOS2017_ROWING_MUSCLES, ding=
     ding = COELHO2025 if ding is None else ding
     drives = tuple(MuscleDrive(m, muscle_channel(m), ding, source=ding.source) for m in muscles)
     return RowingPlantSpec(table, geometry, drives, source=f"nominal: {ding.source}",
+                           **spec_kwargs)
+
+
+def identified_rowing_spec(params, table, geometry, sides=("r", "l"),
+                           torque_velocity: bool = True, **spec_kwargs) -> RowingPlantSpec:
+    """Knee-torque rowing spec of an identification result (a params.json path or its loaded
+    dict): the identified quadriceps/hamstrings torque map of each leg (the left leg takes the
+    identified leg's parameters) on the rowing ergometer ``geometry`` of the subject's segment
+    ``table`` (:func:`fesmsk.studies.rowing.rowing_plant` builds both from the identified
+    subject). Ramos's F_max scaling does not apply: the identified strength is the subject's."""
+    from fesmsk.plants.identified import identified_muscles, load_identification  # noqa: PLC0415
+
+    data = load_identification(params) if not isinstance(params, dict) else params
+    drives = identified_muscles(data, sides, torque_velocity)
+    spec_kwargs.pop("muscle_scale", None)
+    return RowingPlantSpec(table, geometry, drives, actuation="knee_torque",
+                           name=f"identified_rowing_{data.get('subject_id', 'subject')}",
+                           source=f"identified: {data.get('_path', 'params.json')}",
                            **spec_kwargs)
 
 

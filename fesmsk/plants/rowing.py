@@ -17,7 +17,9 @@ Mechanics (two rigid subsystems coupled by the arm link and the chain; docs/rowi
   trunk by the posture law q_tr(s), ankles follow the closure):
   M_red(s) s̈ + h_red(s, ṡ) = Σ_m f_m + Q_pas + F_stop − T_a ∂d/∂s,
   f_m = −F_T,m ∂l_m/∂s the seat force of muscle m's tendon force F_T,m (Hill, De Groote 2016,
-  rigid tendon, activation a_m = s_FES k_m F_m / F_ref,m, k_m the spec's ``muscle_scale``), Q_pas = Σ_j J_j M_j(q) − b Σ_j J_j² ṡ
+  rigid tendon, activation a_m = s_FES k_m F_m / F_ref,m, k_m the spec's ``muscle_scale``) or,
+  for an identified subject (``knee_torque``), f_m = J_knee s_m r_m F_m A_TV(s_m J_knee ṡ)
+  (the identification's torque map, a_m = F_m / F_ref,m), Q_pas = Σ_j J_j M_j(q) − b Σ_j J_j² ṡ
   (Silder 2007 moments at hip, knee and ankle; linear damping), F_stop the rail stops;
 - handle: m_h ẍ_h = −T_a ∂d/∂x_h − T_chain + F_handle_stop, m_h = handle + forearms and hands
   (Winter 2009 0.044 M);
@@ -128,16 +130,31 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
     M_red = dyn.M()(s)
     h_red = dyn.h()(s, sd)
 
-    # --- muscles (Hill on paths, rigid tendon) ---------------------------------------------
-    layer = MuscleLayer(asm, spec.muscle_set, muscles=list(names))
-    scale = dict(spec.muscle_scale)
-    gain = ca.DM([spec.fes_strength * scale.get(m.base, 1.0) / fr for m, (fr, _) in zip(ms, refs)])
-    act = gain * F
-    l_mt = layer.geometry.lengths_and_moment_arms(q)[0]
-    dl = ca.jacobian(l_mt, s)
-    v_mt = dl * sd
-    Ft = layer.tendon_force(l_mt, v_mt, act, passive=spec.passive == "hill")
-    f_m = -Ft * dl
+    # --- muscles: Hill on paths (rigid tendon) or the identified knee-torque map ------------
+    if spec.actuation == "hill":
+        layer = MuscleLayer(asm, spec.muscle_set, muscles=list(names))
+        scale = dict(spec.muscle_scale)
+        gain = ca.DM([spec.fes_strength * scale.get(m.base, 1.0) / fr
+                      for m, (fr, _) in zip(ms, refs)])
+        act = gain * F
+        l_mt = layer.geometry.lengths_and_moment_arms(q)[0]
+        dl = ca.jacobian(l_mt, s)
+        v_mt = dl * sd
+        Ft = layer.tendon_force(l_mt, v_mt, act, passive=spec.passive == "hill")
+        f_m = -Ft * dl
+    else:                  # τ_knee = s_m r_m F_m A_TV(s_m θ̇_knee), seat force J_knee τ_knee
+        layer = None
+        act = F / ca.DM([fr for fr, _ in refs])
+        l_mt = v_mt = ca.SX.zeros(nm)
+        rows = []
+        for i, m in enumerate(ms):
+            jk = J[vi[f"knee_flexion_{m.side}"]]
+            tau_k = m.knee_sign * m.knee_moment_arm_m * F[i]
+            if math.isfinite(m.omega1_rad_s) and math.isfinite(m.omega2_rad_s):
+                tau_k = tau_k * curves.anderson_torque_velocity(m.knee_sign * jk * sd,
+                                                                m.omega1_rad_s, m.omega2_rad_s)
+            rows.append(jk * tau_k)
+        f_m = ca.vertcat(*rows)
     f_mus = ca.sum1(f_m)
 
     # --- passive joints (Silder 2007 + damping), stops --------------------------------------

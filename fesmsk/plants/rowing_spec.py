@@ -13,6 +13,10 @@ Muscles (Ramos 2017 sec. 6.1.1): quadriceps = rectus femoris + vastus intermediu
 = biceps femoris long + short head; in the gait10dof18musc set of fesmsk: ``rect_fem`` +
 ``vasti`` (lumped vasti) and ``hamstrings`` (path of bifemlh) + ``bifemsh``, both legs
 (:data:`RAMOS2017_ROWING_MUSCLES`).
+
+Actuation (as the cycling spec, docs/plants.md): ``hill`` (muscle paths of the muscle set) or
+``knee_torque`` — an identified subject's torque map (fesmsk identify: τ_knee = s_m r_m F_m
+A_TV, :func:`fesmsk.plants.identified_rowing_spec`), acting on the seat through ∂θ_knee/∂s.
 """
 
 from __future__ import annotations
@@ -21,7 +25,7 @@ from dataclasses import dataclass, field
 
 from fesmsk.ergometers.rowing_drivetrain import ArmLink, ChainFlywheel, RailStops
 from fesmsk.errors import InputError, check_choice, check_range
-from fesmsk.plants.spec import DEFAULT_FES_STRENGTH, MuscleDrive
+from fesmsk.plants.spec import ACTUATIONS, DEFAULT_FES_STRENGTH, MuscleDrive
 
 __all__ = ["RowingPlantSpec", "RAMOS2017_ROWING_MUSCLES", "RAMOS2017_MUSCLE_SCALE", "ROWING_PASSIVE_MODELS"]
 
@@ -53,18 +57,29 @@ class RowingPlantSpec:
     stops: RailStops = field(default_factory=RailStops)
     handle_stops: RailStops = field(default_factory=RailStops)
     muscle_scale: tuple = ()               # ((muscle base name, F_max factor), ...)
+    actuation: str = "hill"                # or "knee_torque" (identified subjects)
     check_feasibility: bool = True
     name: str = "fes_rowing"
     source: str = ""
 
     def __post_init__(self):
         check_choice("passive", self.passive, ROWING_PASSIVE_MODELS)
+        check_choice("actuation", self.actuation, ACTUATIONS)
+        if self.passive == "hill" and self.actuation != "hill":
+            raise InputError("passive", self.passive, "'hill' needs Hill actuation (muscle "
+                             "paths); use 'silder2007' or 'none'")
         ms = tuple(self.muscles)
         if not ms or not all(isinstance(m, MuscleDrive) for m in ms):
             raise InputError("muscles", ms, "needs at least one MuscleDrive")
         names = [m.name for m in ms]
         if len(set(names)) != len(names):
             raise InputError("muscles", names, "muscle names must be unique")
+        if self.actuation == "knee_torque":
+            for m in ms:
+                if m.knee_sign not in (-1, 1) or not m.knee_moment_arm_m > 0:
+                    raise InputError(f"muscles[{m.name}]", (m.knee_sign, m.knee_moment_arm_m),
+                                     "knee-torque actuation needs knee_sign ±1 and a moment "
+                                     "arm > 0 m")
         object.__setattr__(self, "muscles", ms)
         check_range("fes_strength", self.fes_strength, 0.0, 1.0)
         scale = tuple((str(k), float(v)) for k, v in dict(self.muscle_scale).items())

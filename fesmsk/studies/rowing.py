@@ -28,17 +28,25 @@ RAMOS2017_FIG65 = {0.25: {"max_seat_velocity_m_s": 0.26}, 0.75: {"max_seat_veloc
 
 
 def rowing_plant(subject, preset: str = "ramos2017_rowing", fes_strength: float = 1.0,
-                 ramos_muscles: bool = True, **spec_kwargs):
-    """The compiled rowing plant of ``subject`` (a fesmsk.anthropometry.Subject)."""
+                 ramos_muscles: bool = True, params=None, **spec_kwargs):
+    """The compiled rowing plant of ``subject`` (a fesmsk.anthropometry.Subject).
+
+    ``params``: an identification result (params.json path or loaded dict): the subject's
+    identified quadriceps/hamstrings knee-torque map replaces Ramos's Hill muscles
+    (:func:`fesmsk.plants.identified_rowing_spec`; ``fes_strength`` and Ramos's F_max scaling
+    do not apply)."""
     from fesmsk.anthropometry import segment_table  # noqa: PLC0415
     from fesmsk.ergometers import load_rowing_preset  # noqa: PLC0415
-    from fesmsk.plants import compile_plant, nominal_rowing_spec  # noqa: PLC0415
+    from fesmsk.plants import (compile_plant, identified_rowing_spec,  # noqa: PLC0415
+                               nominal_rowing_spec)
     from fesmsk.plants.rowing_spec import RAMOS2017_MUSCLE_SCALE  # noqa: PLC0415
 
+    table, geometry = segment_table(subject), load_rowing_preset(preset)
+    if params is not None:
+        return compile_plant(identified_rowing_spec(params, table, geometry, **spec_kwargs))
     if ramos_muscles:
         spec_kwargs.setdefault("muscle_scale", RAMOS2017_MUSCLE_SCALE)
-    spec = nominal_rowing_spec(segment_table(subject), load_rowing_preset(preset),
-                               fes_strength=fes_strength, **spec_kwargs)
+    spec = nominal_rowing_spec(table, geometry, fes_strength=fes_strength, **spec_kwargs)
     return compile_plant(spec)
 
 
@@ -75,15 +83,19 @@ def rowing_program(plant, controller: str = "constant", activation: float = 0.5,
 
 
 def run_rowing(plant, program, duration_s: float = RAMOS2017_DURATION_S,
-               max_step_s: float = 5e-4, output_dt_s: float = 0.01, progress: bool = False):
-    """Simulate ``duration_s`` from rest at the catch (the plant's rest state)."""
+               max_step_s: float = 5e-4, output_dt_s: float = 0.01, progress: bool = False,
+               initial_state=None):
+    """Simulate ``duration_s`` from rest at the catch (the plant's rest state) or from
+    ``initial_state``."""
     from fesmsk.sim import SimulationOptions, simulate  # noqa: PLC0415
 
     if getattr(plant, "kind", "") != "rowing":
         raise InputError("plant.kind", getattr(plant, "kind", None), "must be 'rowing'")
     opts = SimulationOptions(duration_s=duration_s, frequency_hz=program.stimulator.frequency_hz,
                              initial_crank_rad=None, max_step_s=max_step_s,
-                             output_dt_s=output_dt_s)
+                             output_dt_s=output_dt_s,
+                             initial_state=None if initial_state is None
+                             else tuple(float(v) for v in initial_state))
     return simulate(plant, program, opts, progress=progress)
 
 

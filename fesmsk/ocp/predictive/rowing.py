@@ -169,6 +169,25 @@ def simulation_guess(plant, stroke_rate_spm: float, n_intervals: int, activation
     return X, np.column_stack([P, arm])
 
 
+def _state_at_seat(plant, seat_m: float) -> np.ndarray:
+    """The plant's rest state moved to seat position ``seat_m``, the handle where the arms are
+    straight (shoulder–handle distance = arm reach), so that nothing starts in a stop."""
+    from scipy.optimize import brentq  # noqa: PLC0415
+
+    x = np.array(plant.rest_state, float)
+    x[plant.state_index("seat")] = seat_m
+    reach = plant.constants["arm_reach_m"]
+    d = plant.functions["shoulder_handle_m"]
+    i_h = plant.state_index("handle")
+    grid = np.linspace(0.0, 2.5, 251)        # d falls as the handle comes back to the chest
+    r = np.array(d.map(grid.size)(np.full(grid.size, seat_m), grid)).ravel() - reach
+    if r[0] < 0.0 or not np.any(r < 0.0):   # the arms reach the front stop: keep the rest handle
+        return x
+    j = int(np.argmax(r < 0.0))
+    x[i_h] = brentq(lambda xh: float(d(seat_m, xh)) - reach, grid[j - 1], grid[j], xtol=1e-9)
+    return x
+
+
 def tracking_guess(plant, n_intervals: int, catch_m: float, travel_m: float,
                    frequency_hz: float = 50.0, periods: int = GUESS_PERIODS, **law_kwargs):
     """(X (N+1, nx), P (N, n_controls)) from a forward simulation of the PD seat-tracking law
@@ -189,7 +208,8 @@ def tracking_guess(plant, n_intervals: int, catch_m: float, travel_m: float,
     law = SeatTrackingLaw(T, catch_m, travel_m, ts_s=h, **law_kwargs)
     prog = RowingClosedLoop(plant, law, DingLinearStimulator(frequency_hz=frequency_hz),
                             thresholds_of_plant(plant), arm=ArmPullProfile(peak_force_N=0.0))
-    traj = run_rowing(plant, prog, int(periods) * T + 0.5 * h, output_dt_s=h)
+    traj = run_rowing(plant, prog, int(periods) * T + 0.5 * h, output_dt_s=h,
+                      initial_state=_state_at_seat(plant, catch_m))
     t_start = (int(periods) - 1) * T
     tn = t_start + h * np.arange(n_intervals + 1)
     X = np.column_stack([np.interp(tn, traj.t_s, traj.states[n]) for n in plant.state_names])
@@ -297,10 +317,12 @@ def solve_stroke(plant, stroke_rate_spm: float = 24.0, seat_travel_m: float = 0.
 
 
 def group_activation(plant, activation) -> dict:
-    """{group: (T, n_group_muscles) activations} of an (T, n_muscles) array."""
+    """{group: (T, n_group_muscles) activations} of an (T, n_muscles) array; a muscle's group
+    is its stimulation channel (Ramos's quadriceps = rect_fem + vasti, hamstrings = hamstrings
+    + bifemsh, :data:`MUSCLE_GROUPS`; an identified group is its own channel)."""
     act = np.asarray(activation, float).reshape(-1, len(plant.muscles))
-    return {g: act[:, [i for i, m in enumerate(plant.muscles) if m.rsplit("_", 1)[0] in bases]]
-            for g, bases in MUSCLE_GROUPS.items()}
+    return {g: act[:, [i for i, m in enumerate(plant.muscles) if plant.channels[m] == g]]
+            for g in MUSCLE_GROUPS}
 
 
 def stroke_metrics(f, sol) -> dict:
