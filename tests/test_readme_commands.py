@@ -101,6 +101,28 @@ def _check(argv, d: Path):
         assert rows and (out / "pareto.png").is_file()
         for r in rows:
             assert 0.0 < float(r["efficiency_pct"]) < 100.0 and float(r["cadence_error_pct"]) >= 0
+    elif cmd == "simulate" and "rowing" in argv:
+        # Ramos 2017 Fig. 6.5 at 0.75: 23.86 strokes/min, 0.88 m/s; real FES rowing 24-28
+        # strokes/min (Davoodi 2002); fesmsk's documented run: 25.92, 1.15 m/s (docs/rowing.md)
+        m = json.loads((out / "summary.json").read_text())["metrics"]
+        assert 20.0 <= m["strokes_per_min"] <= 30.0 and m["stalls"] == 0
+        assert 0.8 < m["max_seat_velocity_m_s"] < 1.4
+        assert m["nonzero_mean_activation"]["quadriceps"] == pytest.approx(0.75)
+        for f in ("trajectory.csv", "motion.mot", "simulation.png"):
+            assert (out / f).is_file()
+    elif cmd == "optimise" and "rowing" in argv:
+        s = json.loads((out / "summary.json").read_text())
+        assert s["ipopt_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        tg = s["targets"]
+        assert tg["target_met"] and tg["stroke_rate_spm_achieved"] == pytest.approx(24.0)
+        assert abs(tg["seat_travel_m_achieved"] - 0.30) <= 0.05 * 0.30
+        # the goal: below Ramos's best controller's nonzero means (ATT+OSC, sec.
+        # 6.2.3: quadriceps 0.23, hamstrings 0.29)
+        nz = s["metrics"]["nonzero_mean_activation"]
+        assert nz["quadriceps"] < 0.23 and nz["hamstrings"] < 0.29
+        assert s["forward_replay"]["max_abs_seat"] < 2e-3      # RK4 replay of the optimum
+        for f in ("trajectory.csv", "motion.mot", "optimal.png"):
+            assert (out / f).is_file()
     elif cmd == "simulate":
         m = json.loads((out / "summary.json").read_text())["metrics"]
         ref = float(argv[argv.index("--cadence-rpm") + 1])

@@ -171,3 +171,27 @@ def test_optimise_rowing_failed_solve_exits_2_and_writes_nothing(tmp_path, capsy
     err = capsys.readouterr().err
     assert rc == 2 and "Maximum_Iterations_Exceeded" in err
     assert not out.exists()
+
+
+def test_stroke_with_fatigue_balances_fatigue_and_recovery():
+    """With Ramos 2017's fatigue states (eq. 4.2) the stroke is periodic in f too, so over one
+    stroke ∫ (1 − f) u / T_f dt = ∫ f / T_r dt (u = A/A_ref held per pulse interval; f
+    integrated by the trapezoid rule on the nodes): a conservation law of the optimum."""
+    from fesmsk.muscles.activation.fatigue import RAMOS2017
+
+    p = stroke_ocp_plant(Subject(1.80, 75.0, "male"), fatigue=RAMOS2017)
+    res = solve_stroke(p, 24.0, 0.30)
+    sol, f, m = res.solution, res.formulation, res.metrics
+    assert sol.status in SUCCESS_STATUSES and m["target_met"]
+    assert "fatigue_vasti_r" in sol.cost_terms
+    N, h = f.n_intervals, f.interval_s
+    nm = len(p.muscles)
+    A = np.array(p.input.map(N)(sol.X[:N].T, sol.U.T))[:nm]
+    for i, mu in enumerate(p.muscles):
+        fz = sol.states[f"fatigue_{mu}"]
+        assert abs(fz[-1] - fz[0]) < 1e-6                       # periodic
+        u = A[i] / p.input_scale[i]
+        gain = np.sum(u * h * (1.0 - 0.5 * (fz[:-1] + fz[1:]))) / RAMOS2017.t_fatigue_s
+        loss = np.sum(h * 0.5 * (fz[:-1] + fz[1:])) / RAMOS2017.t_recovery_s
+        assert gain == pytest.approx(loss, rel=2e-3, abs=1e-7), mu
+    assert m["mean_fatigue"]["hamstrings"] > m["mean_fatigue"]["quadriceps"] >= 0.0

@@ -258,3 +258,54 @@ def test_seat_acceleration_with_the_trunk_law_matches_pinocchio_crba_and_nle():
         Q = -float(out["arm_tension_N"]) * dd_ds
         ref = (Q - h) / (J @ M @ J)
         assert abs(float(out["seat_ddot"]) - ref) < 1e-5 * max(1.0, abs(ref)), (s, ref)
+
+
+# ----------------------------------------------------------------- Ramos 2017 fatigue states
+def test_fatigue_scales_the_muscle_force_by_one_minus_f(plant):
+    """Eq. 4.3: the fatigued plant at (F, f) gives the seat exactly the force the unfatigued
+    plant gives at (1 − f) F (both Hill, same path and velocity)."""
+    from fesmsk.muscles.activation.fatigue import RAMOS2017
+
+    fp = compile_plant(dataclasses.replace(plant.spec, fatigue=RAMOS2017))
+    assert fp.nx == plant.nx + len(plant.muscles)
+    rng = np.random.default_rng(3)
+    u, d = _zero_inputs(plant)
+    for _ in range(4):
+        x = np.array(plant.rest_state, float)
+        x[0], x[1] = rng.uniform(0.45, 0.75), rng.uniform(-0.5, 0.5)
+        F = rng.uniform(50.0, 500.0, len(plant.muscles))
+        f = rng.uniform(0.0, 0.6, len(plant.muscles))
+        xf = np.r_[x, f]
+        for i, m in enumerate(plant.muscles):
+            x[plant.state_index(f"F_{m}")] = F[i] * (1.0 - f[i])
+            xf[fp.state_index(f"F_{m}")] = F[i]
+        a = dict(zip(plant.output_names, plant.outputs(x, u, d, 0.01)))
+        b = dict(zip(fp.output_names, fp.outputs(xf, np.zeros(fp.nu), d, 0.01)))
+        assert float(b["seat_force_muscles_N"]) == pytest.approx(float(a["seat_force_muscles_N"]),
+                                                                 rel=1e-10, abs=1e-9)
+
+
+def test_fatigue_state_follows_the_analytic_solution_of_eq_4_2(plant):
+    """Constant pulses on every muscle: the drive u = A/A_ref is constant from the first pulse,
+    so eq. 4.2 has the closed form f(t) = f∞ (1 − exp(−k t)), k = u/T_f + 1/T_r,
+    f∞ = (u/T_f)/k."""
+    from fesmsk.control.stimulation import PulseInputReplay
+    from fesmsk.muscles.activation.fatigue import Ramos2017FatigueParams
+    from fesmsk.sim import SimulationOptions, simulate
+
+    fat = Ramos2017FatigueParams(t_fatigue_s=2.0, t_recovery_s=3.0)   # fast: visible in 2 s
+    fp = compile_plant(dataclasses.replace(plant.spec, fatigue=fat))
+    nm = len(fp.muscles)
+    rho = 0.6 * fp.control_upper[:nm]
+    times = 0.02 * np.arange(100)
+    widths = np.tile(fp.widths_of_controls(rho[None, :]), (times.size, 1))
+    prog = PulseInputReplay(times, widths, np.zeros((times.size, 1)), ts_s=0.02)
+    traj = simulate(fp, prog, SimulationOptions(duration_s=2.0, frequency_hz=50.0,
+                                                initial_crank_rad=None, output_dt_s=0.01))
+    A = np.array(fp.input(fp.rest_state, np.r_[rho, 0.0])).ravel()[:nm]
+    u = A / fp.input_scale[:nm]
+    t = traj.t_s
+    for i, m in enumerate(fp.muscles):
+        k = u[i] / fat.t_fatigue_s + 1.0 / fat.t_recovery_s
+        expect = (u[i] / fat.t_fatigue_s) / k * (1.0 - np.exp(-k * t))
+        assert np.max(np.abs(traj.states[f"fatigue_{m}"] - expect)) < 1e-6, m

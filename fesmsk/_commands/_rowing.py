@@ -7,6 +7,14 @@ from fesmsk._commands._args import number
 ROWING_ONLY = ("constant", "pd", "attractor")
 
 
+def _fatigue(args):
+    """Ramos 2017's first-order fatigue (eq. 4.2-4.3, T_f = T_r = 30 s) with ``--fatigue``."""
+    if not getattr(args, "fatigue", False):
+        return None
+    from fesmsk.muscles.activation.fatigue import RAMOS2017  # noqa: PLC0415
+    return RAMOS2017
+
+
 def add_rowing_args(p) -> None:
     r = p.add_argument_group("rowing (--ergometer rowing)")
     r.add_argument("--activation", type=number(0.0, 1.0), default=0.5,
@@ -47,7 +55,7 @@ def run(args) -> int:
     preset = args.preset or "ramos2017_rowing"
     fes = 1.0 if args.fes_strength is None else args.fes_strength
     plant = rowing_plant(subject, preset=preset, fes_strength=fes, passive=args.passive,
-                         params=ident)
+                         params=ident, fatigue=_fatigue(args))
     arm = ArmPullProfile(peak_force_N=args.arm_peak_force_n, duration_s=args.arm_pull_s)
     extra = {"hold_level": args.activation} if args.controller in ("pd", "fuzzy") else {}
     kind, rate = args.controller, args.stroke_rate_spm
@@ -122,6 +130,9 @@ def add_rowing_optimise_args(p) -> None:
     r.add_argument("--catch-offset-m", type=number(0.0, 0.3, "m"), default=0.02,
                    help="the stroke's catch behind the front rail stop (m, default 0.02): "
                         "where on the rail the target stroke lies")
+    r.add_argument("--fatigue", action="store_true",
+                   help="Ramos 2017 first-order muscle fatigue (eq. 4.2-4.3, T_f = T_r = 30 s): "
+                        "periodic fatigue states, their mean square in the objective")
     r.add_argument("--arm-weight", type=number(0.0, 1e3), default=10.0,
                    help="weight of the voluntary arm effort (default 10: the stimulated legs "
                         "row; lower lets the arms pull)")
@@ -203,7 +214,7 @@ def run_optimise(args) -> int:
     fes = 1.0 if getattr(args, "fes_strength", None) is None else args.fes_strength
     plant = stroke_ocp_plant(subject, preset=preset, fes_strength=fes,
                              passive=getattr(args, "passive", None) or "silder2007",
-                             params=ident)
+                             params=ident, fatigue=_fatigue(args))
     res = solve_stroke(plant, args.stroke_rate_spm, args.seat_travel_m,
                        frequency_hz=args.stim_frequency_hz, max_iter=args.max_iter,
                        catch_offset_m=args.catch_offset_m,

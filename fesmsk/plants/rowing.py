@@ -4,7 +4,10 @@ States x = [s (``seat``, m behind the ankles along the rail), ṡ (``seat_dot``)
 (``handle``, chain drawn out, m), ẋ_h (``handle_dot``), ω_f (``flywheel_dot``, rad/s),
 F_m (``F_<muscle>``, Ding force, N), W (``work_J``, muscle work on the seat), W_arm
 (``arm_work_J``, the voluntary arm pull's work), W_drag (``drag_work_J``, energy taken by the
-flywheel's air drag), W_c (``clutch_loss_J``, the one-way clutch's slip loss)]; inputs u = [A_m (``A_<muscle>``, N/s), F_arm (``arm_force_N``, the
+flywheel's air drag), W_c (``clutch_loss_J``, the one-way clutch's slip loss), f_m
+(``fatigue_<muscle>``, with ``spec.fatigue`` only: Ramos 2017 eq. 4.2, df/dt = (1 − f) u/T_f
+− f/T_r with u = A_m/A_ref,m, the force acting as (1 − f) F_m, eq. 4.3, as in the cycling
+plant)]; inputs u = [A_m (``A_<muscle>``, N/s), F_arm (``arm_force_N``, the
 voluntary pull ≥ 0)]; controls p = [ρ_m (``amplitude_<muscle>``), F_arm (``arm_force_N``)]:
 the pulse amplitudes map to A_m exactly as in the cycling plant (Coelho 2025 eq. 4 at the
 pulse's knee angle) and the arm force passes through (``input``(x, p) = [A, F_arm]); data:
@@ -113,7 +116,10 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
     F = ca.SX.sym("F", nm)
     W, Wa, Wd = ca.SX.sym("work_J"), ca.SX.sym("arm_work_J"), ca.SX.sym("drag_work_J")
     Wc = ca.SX.sym("clutch_loss_J")
-    x = ca.vertcat(s, sd, xh, xhd, wf, F, W, Wa, Wd, Wc)
+    fat = spec.fatigue
+    fz = ca.SX.sym("fatigue", nm) if fat is not None else ca.SX.zeros(0)
+    keep = (1.0 - fz) if fat is not None else ca.SX.ones(nm)      # Ramos 2017 eq. 4.3
+    x = ca.vertcat(s, sd, xh, xhd, wf, F, W, Wa, Wd, Wc, fz)
     nx = x.shape[0]
     xdot = ca.SX.sym("xdot", nx)
     A, f_arm = ca.SX.sym("A", nm), ca.SX.sym("arm_force_N")
@@ -136,7 +142,7 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
         scale = dict(spec.muscle_scale)
         gain = ca.DM([spec.fes_strength * scale.get(m.base, 1.0) / fr
                       for m, (fr, _) in zip(ms, refs)])
-        act = gain * F
+        act = gain * F * keep
         l_mt = layer.geometry.lengths_and_moment_arms(q)[0]
         dl = ca.jacobian(l_mt, s)
         v_mt = dl * sd
@@ -144,12 +150,12 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
         f_m = -Ft * dl
     else:                  # τ_knee = s_m r_m F_m A_TV(s_m θ̇_knee), seat force J_knee τ_knee
         layer = None
-        act = F / ca.DM([fr for fr, _ in refs])
+        act = F * keep / ca.DM([fr for fr, _ in refs])
         l_mt = v_mt = ca.SX.zeros(nm)
         rows = []
         for i, m in enumerate(ms):
             jk = J[vi[f"knee_flexion_{m.side}"]]
-            tau_k = m.knee_sign * m.knee_moment_arm_m * F[i]
+            tau_k = m.knee_sign * m.knee_moment_arm_m * F[i] * keep[i]
             if math.isfinite(m.omega1_rad_s) and math.isfinite(m.omega2_rad_s):
                 tau_k = tau_k * curves.anderson_torque_velocity(m.knee_sign * jk * sd,
                                                                 m.omega1_rad_s, m.omega2_rad_s)
@@ -196,14 +202,19 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
         cal.append(c_i)
         dF.append(d7.force_rhs(F[i], c_i, A[i], pm.tau1_s, pm.tau2_s, pm.km))
     dF, cal = ca.vertcat(*dF), ca.vertcat(*cal)
+    dfat = ca.SX.zeros(0)
+    if fat is not None:          # Ramos 2017 eq. 4.2, drive u = A/A_ref (normalised amplitude)
+        from fesmsk.muscles.activation.fatigue import fatigue_rhs  # noqa: PLC0415
+        dfat = ca.vertcat(*[fatigue_rhs(fz[i], A[i] / refs[i][1], fat.t_fatigue_s,
+                                        fat.t_recovery_s) for i in range(nm)])
     p_arm = -f_arm * d_dot                       # the pull shortens d: positive work
     p_drag = drag * wf
     p_clutch = tau_c * (xhd / ch.sprocket_radius_m - wf)     # slip loss >= 0
-    ode = ca.vertcat(sd, sdd, xhd, hdd, wfd, dF, f_mus * sd, p_arm, p_drag, p_clutch)
+    ode = ca.vertcat(sd, sdd, xhd, hdd, wfd, dF, f_mus * sd, p_arm, p_drag, p_clutch, dfat)
     res = ca.vertcat(xdot[0] - sd, M_red * xdot[1] + h_red - Q_s, xdot[2] - xhd,
                      m_h * xdot[3] - Q_h, ch.inertia_kgm2 * xdot[4] - (tau_c - drag),
                      xdot[5:5 + nm] - dF, xdot[5 + nm] - f_mus * sd, xdot[6 + nm] - p_arm,
-                     xdot[7 + nm] - p_drag, xdot[8 + nm] - p_clutch)
+                     xdot[7 + nm] - p_drag, xdot[8 + nm] - p_clutch, xdot[9 + nm:] - dfat)
 
     knee = {side: q[qi[f"knee_flexion_{side}"]] for side in "rl"}
     amp, rho, width = [], [], []
@@ -216,7 +227,8 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
 
     state_names = ("seat", "seat_dot", "handle", "handle_dot", "flywheel_dot",
                    *[f"F_{n}" for n in names], "work_J", "arm_work_J", "drag_work_J",
-                   "clutch_loss_J")
+                   "clutch_loss_J", *([f"fatigue_{n}" for n in names] if fat is not None
+                                      else []))
     opts = {"cse": True}
     xa = ["x", "u", "d", "s"]
     outs = [sdd, hdd, wfd, f_mus, f_pas, f_stop, T_a, T_chain, tau_c, f_mus * sd, act, f_m, ang,

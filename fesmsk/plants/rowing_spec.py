@@ -58,6 +58,7 @@ class RowingPlantSpec:
     handle_stops: RailStops = field(default_factory=RailStops)
     muscle_scale: tuple = ()               # ((muscle base name, F_max factor), ...)
     actuation: str = "hill"                # or "knee_torque" (identified subjects)
+    fatigue: object = None                 # Ramos2017FatigueParams (eq. 4.2-4.3) or None
     check_feasibility: bool = True
     name: str = "fes_rowing"
     source: str = ""
@@ -81,6 +82,11 @@ class RowingPlantSpec:
                                      "knee-torque actuation needs knee_sign ±1 and a moment "
                                      "arm > 0 m")
         object.__setattr__(self, "muscles", ms)
+        if self.fatigue is not None:
+            from fesmsk.muscles.activation.fatigue import Ramos2017FatigueParams  # noqa: PLC0415
+            if not isinstance(self.fatigue, Ramos2017FatigueParams):
+                raise InputError("fatigue", type(self.fatigue).__name__, "the rowing plant "
+                                 "takes Ramos2017FatigueParams (first-order fatigue) or None")
         check_range("fes_strength", self.fes_strength, 0.0, 1.0)
         scale = tuple((str(k), float(v)) for k, v in dict(self.muscle_scale).items())
         for k, v in scale:

@@ -5,10 +5,13 @@ every stimulated muscle at each pulse interval (1/f) and the voluntary arm force
 each interval that make the seat move through the target seat travel X at the target stroke
 rate with the least effort, the stroke repeating itself (a limit cycle):
 
-    minimise   w_track J_track + w_effort J_effort + w_arm J_arm
+    minimise   w_track J_track + w_effort J_effort + w_arm J_arm [+ w_fatigue J_fatigue]
     J_track  = (1/N) Σ_k ((s_k − s_ref(t_k)) / X)²,  s_ref(t) = s_0 + X (1 − cos(2π t/T)) / 2
     J_effort = mean squared ρ_m normalised to its bounds (Coelho 2025's effort term)
     J_arm    = mean squared F_arm / F_arm,max
+    J_fatigue = mean over the muscles of the mean squared fatigue f_m (with ``spec.fatigue``:
+               Ramos 2017 eq. 4.2-4.3; the fatigue states are periodic too, i.e. the level
+               at which the stroke repeated forever balances fatigue and recovery)
     s.t.       plant dynamics (the same Plant the simulator integrates), x(T) = x(0) for every
                mechanical and force state (periodicity, Moco-style explicit pairs; the work
                states start at 0 and are free), bounds by state name,
@@ -66,7 +69,10 @@ __all__ = ["build_stroke_problem", "simulation_guess", "tracking_guess", "GUESS_
 
 #: w_arm = 10 penalises the voluntary arm pull out of the optimum (mean |F_arm| ≈ 0.1 N), so the
 #: stimulated legs row; with 0.1 the arms did ~70 J of the stroke's work (docs/rowing.md)
-ROWING_WEIGHTS = {"track": 1e2, "effort": 1.0, "arm": 10.0}
+#: w_fatigue (ASSUMED) weighs the mean squared fatigue of the muscles (plants with
+#: ``spec.fatigue`` only): 1 converges in 46 iterations on the nominal subject; with 10 IPOPT
+#: did not converge in 500 (docs/rowing.md)
+ROWING_WEIGHTS = {"track": 1e2, "effort": 1.0, "arm": 10.0, "fatigue": 1.0}
 PREROLL_PULSES = 60
 #: constant activations of the FSC guess simulation, tried in order until it completes two
 #: strokes
@@ -135,6 +141,8 @@ def _bounds(plant, seat_margin_m: float = 0.005):
             lo[i], hi[i], sc[i] = 0.0, 5e3, 100.0
         elif n in WORK:
             lo[i], hi[i], sc[i] = -1e5, 1e5, 100.0
+        elif n.startswith("fatigue_"):
+            lo[i], hi[i], sc[i] = 0.0, 1.0, 0.1
         else:
             raise InputError("plant state", n, "has no bounds in the rowing OCP")
     return lo, hi, sc
@@ -221,7 +229,25 @@ def tracking_guess(plant, n_intervals: int, catch_m: float, travel_m: float,
     k = np.searchsorted(pl.t_s, tn[:-1] - 1e-9)          # the pulse at each node
     if k.size and k[-1] >= pl.t_s.size:
         raise InputError("guess", pl.t_s.size, "the tracking simulation ended early")
-    return X, np.column_stack([rho[k], np.zeros(n_intervals)])
+    P = np.column_stack([rho[k], np.zeros(n_intervals)])
+    _periodic_fatigue(plant, X, P)
+    return X, P
+
+
+def _periodic_fatigue(plant, X, P) -> None:
+    """Set the guess's fatigue states (if any) to the stroke's periodic level: with the mean
+    drive ū = mean(A/A_ref) over the stroke, eq. 4.2's balance (1 − f) ū/T_f = f/T_r gives
+    f* = ū T_r / (ū T_r + T_f) (three simulated strokes are far from it: T_f = 30 s)."""
+    fat = getattr(plant.spec, "fatigue", None)
+    if fat is None:
+        return
+    nm = len(plant.muscles)
+    N = P.shape[0]
+    A = np.array(plant.input.map(N)(X[:N].T, P.T))[:nm]
+    u = (A / np.asarray(plant.input_scale[:nm], float)[:, None]).mean(axis=1)
+    for i, m in enumerate(plant.muscles):
+        ub = u[i] * fat.t_recovery_s
+        X[:, plant.state_index(f"fatigue_{m}")] = ub / (ub + fat.t_fatigue_s)
 
 
 def build_stroke_problem(plant, stroke_rate_spm: float = 20.0, seat_travel_m: float = 0.30, *,
@@ -251,10 +277,14 @@ def build_stroke_problem(plant, stroke_rate_spm: float = 20.0, seat_travel_m: fl
     ref = seat_reference(t, T, s0, X_t)
     nm = len(plant.muscles)
     amps = plant.control_names[:nm]
+    fatigue_states = [n for n in plant.state_names if n.startswith("fatigue_")]
     goals = (G.StateTrackingGoal("seat_tracking", w["track"], state="seat",
                                  reference=tuple(ref), scale=X_t),
              G.EffortGoal("effort", w["effort"], controls=amps),
              G.EffortGoal("arm_effort", w["arm"], controls=("arm_force_N",)),
+             *[G.StateTrackingGoal(n, w["fatigue"] / nm, state=n,
+                                   reference=tuple(np.zeros(len(ref))), scale=1.0)
+               for n in fatigue_states],      # mean squared fatigue (Ramos eq. 4.2 states)
              G.PeriodicityGoal("periodicity", 1.0, "constraint",
                                pairs=tuple((s, s, 0.0) for s in plant.state_names
                                            if s not in WORK)))
@@ -353,6 +383,10 @@ def stroke_metrics(f, sol) -> dict:
         "target_met": bool(abs(e_T) <= PERIOD_TOLERANCE_REL
                            and abs(e_x) <= TRAVEL_TOLERANCE_REL),
         "mean_activation": mean, "nonzero_mean_activation": nonzero,
+        "mean_fatigue": {g: float(np.mean([sol.states[f"fatigue_{m}"][:f.n_intervals]
+                                            for m in p.muscles if p.channels[m] == g]))
+                         for g in MUSCLE_GROUPS} if f"fatigue_{p.muscles[0]}" in sol.states
+        else {},
         "mean_activation_all": float(np.mean([a.mean() for a in acts.values()])),
         "max_seat_velocity_m_s": float(np.max(np.abs(sol.states["seat_dot"]))),
         "mean_arm_force_N": float(np.mean(sol.controls["arm_force_N"])),
