@@ -149,6 +149,14 @@ def test_simulate_rowing_cli_rejects_bad_input(tmp_path, capsys):
     rc = main(["simulate", *SUBJECT, "--controller", "pd", "--duration-s", "1",
                "--no-progress", "--out", str(tmp_path / "bad2")])
     assert rc == 2 and "rowing controller" in capsys.readouterr().err
+    # a 1.60 m rower does not fit the preset's stops: the error names the field and the remedy,
+    # nothing is written
+    rc = main(["simulate", "--ergometer", "rowing", "--height-m", "1.60", "--mass-kg", "60",
+               "--sex", "male", "--duration-s", "1", "--no-progress",
+               "--out", str(tmp_path / "short")])
+    err = capsys.readouterr().err
+    assert rc == 2 and "hip_to_ankle_m" in err and "--fit-stretcher" in err
+    assert not (tmp_path / "short" / "summary.json").exists()
 
 
 def test_fuzzy_law_is_a_pd_surface_per_phase():

@@ -309,3 +309,33 @@ def test_fatigue_state_follows_the_analytic_solution_of_eq_4_2(plant):
         k = u[i] / fat.t_fatigue_s + 1.0 / fat.t_recovery_s
         expect = (u[i] / fat.t_fatigue_s) / k * (1.0 - np.exp(-k * t))
         assert np.max(np.abs(traj.states[f"fatigue_{m}"] - expect)) < 1e-6, m
+
+
+# ------------------------------------------------------------------ stretcher fitted to the leg
+@pytest.mark.parametrize("height_m,sex", [(1.60, "male"), (1.80, "male"), (1.95, "male"),
+                                          (1.55, "female")])
+def test_fit_stretcher_puts_the_catch_at_ramos_knee_angle(height_m, sex):
+    """The fitted front stop gives the knee flexion of Ramos's Table 6.1 (113.461°) by the law
+    of cosines on the hip–ankle distance (hip at (−s cos α, h − s sin α) from the ankles), and
+    the stops keep their 0.36 m distance."""
+    from fesmsk.ergometers.assembly import rowing_leg_lengths
+    from fesmsk.ergometers.rowing import fit_stretcher
+
+    table = segment_table(Subject(height_m, 70.0, sex))
+    th, sh = rowing_leg_lengths(table)
+    g = fit_stretcher(RAMOS, th, sh)
+    s, a, h = g.seat_min_m, g.rail_slope_rad, g.hip_height_m
+    L2 = (s * math.cos(a)) ** 2 + (h - s * math.sin(a)) ** 2
+    flex = math.degrees(math.acos((L2 - th * th - sh * sh) / (2 * th * sh)))
+    assert flex == pytest.approx(113.461, abs=1e-6)
+    assert g.seat_max_m - g.seat_min_m == pytest.approx(RAMOS.seat_max_m - RAMOS.seat_min_m)
+
+
+def test_short_subject_needs_the_fitted_stretcher():
+    from fesmsk.errors import InfeasibleError
+    from fesmsk.studies.rowing import rowing_plant
+
+    with pytest.raises(InfeasibleError, match="hip_to_ankle_m"):
+        rowing_plant(Subject(1.60, 60.0, "male"))
+    p = rowing_plant(Subject(1.60, 60.0, "male"), fit_stretcher=True)
+    assert p.spec.geometry.seat_min_m < RAMOS.seat_min_m

@@ -7,6 +7,19 @@ from fesmsk._commands._args import number
 ROWING_ONLY = ("constant", "pd", "attractor")
 
 
+def _plant(make, args):
+    """``make()`` (a rowing plant), an infeasible fit of the preset naming --fit-stretcher."""
+    from fesmsk.errors import InfeasibleError  # noqa: PLC0415
+
+    try:
+        return make()
+    except InfeasibleError as exc:
+        if args.fit_stretcher:
+            raise
+        raise InfeasibleError(exc.field, exc.value, f"{exc.allowed} (the preset's stops are "
+                              "set for a 1.80 m rower: try --fit-stretcher)", exc.where) from None
+
+
 def _fatigue(args):
     """Ramos 2017's first-order fatigue (eq. 4.2-4.3, T_f = T_r = 30 s) with ``--fatigue``."""
     if not getattr(args, "fatigue", False):
@@ -28,6 +41,10 @@ def add_rowing_args(p) -> None:
                    default="att", help="attractor controller (Ramos 2017 sec. 6.2.2-6.2.4): "
                    "att (eq. 6.9), att_amp (+ amplitude control eq. 6.10), att_osc (coupled "
                    "oscillators eq. 6.13-6.14), att_osc_amp; Table 6.3 parameters")
+    r.add_argument("--fit-stretcher", action="store_true",
+                   help="move the foot stretcher for this subject: the catch at Ramos's knee "
+                        "flexion 113.5 deg, the stops' distance kept (the presets' stops are "
+                        "set for a 1.80 m rower)")
     r.add_argument("--arm-peak-force-n", type=number(0.0, 2000.0, "N"), default=150.0,
                    help="peak of the voluntary half-sine arm pull (N, default 150)")
     r.add_argument("--arm-pull-s", type=number(0.05, 10.0, "s"), default=0.6,
@@ -54,8 +71,10 @@ def run(args) -> int:
     subject, ident, _ = _subject(args)
     preset = args.preset or "ramos2017_rowing"
     fes = 1.0 if args.fes_strength is None else args.fes_strength
-    plant = rowing_plant(subject, preset=preset, fes_strength=fes, passive=args.passive,
-                         params=ident, fatigue=_fatigue(args))
+    plant = _plant(lambda: rowing_plant(subject, preset=preset, fes_strength=fes,
+                                        passive=args.passive, params=ident,
+                                        fatigue=_fatigue(args),
+                                        fit_stretcher=args.fit_stretcher), args)
     arm = ArmPullProfile(peak_force_N=args.arm_peak_force_n, duration_s=args.arm_pull_s)
     extra = {"hold_level": args.activation} if args.controller in ("pd", "fuzzy") else {}
     kind, rate = args.controller, args.stroke_rate_spm
@@ -130,6 +149,10 @@ def add_rowing_optimise_args(p) -> None:
     r.add_argument("--catch-offset-m", type=number(0.0, 0.3, "m"), default=0.02,
                    help="the stroke's catch behind the front rail stop (m, default 0.02): "
                         "where on the rail the target stroke lies")
+    r.add_argument("--fit-stretcher", action="store_true",
+                   help="move the foot stretcher for this subject: the catch at Ramos's knee "
+                        "flexion 113.5 deg, the stops' distance kept (the presets' stops are "
+                        "set for a 1.80 m rower)")
     r.add_argument("--fatigue", action="store_true",
                    help="Ramos 2017 first-order muscle fatigue (eq. 4.2-4.3, T_f = T_r = 30 s): "
                         "periodic fatigue states, their mean square in the objective")
@@ -212,9 +235,10 @@ def run_optimise(args) -> int:
     subject, ident, _ = _subject(args)
     preset = getattr(args, "preset", None) or "ramos2017_rowing"
     fes = 1.0 if getattr(args, "fes_strength", None) is None else args.fes_strength
-    plant = stroke_ocp_plant(subject, preset=preset, fes_strength=fes,
-                             passive=getattr(args, "passive", None) or "silder2007",
-                             params=ident, fatigue=_fatigue(args))
+    plant = _plant(lambda: stroke_ocp_plant(
+        subject, preset=preset, fes_strength=fes,
+        passive=getattr(args, "passive", None) or "silder2007", params=ident,
+        fatigue=_fatigue(args), fit_stretcher=args.fit_stretcher), args)
     res = solve_stroke(plant, args.stroke_rate_spm, args.seat_travel_m,
                        frequency_hz=args.stim_frequency_hz, max_iter=args.max_iter,
                        catch_offset_m=args.catch_offset_m,
@@ -248,7 +272,10 @@ def run_optimise(args) -> int:
                         "sex": subject.sex, "muscles": list(plant.muscles),
                         "actuation": plant.spec.actuation,
                         "params": getattr(args, "params", None)},
-            "preset": preset, "ocp_smoothing": dict(OCP_SMOOTHING),
+            "preset": preset, "fit_stretcher": bool(args.fit_stretcher),
+            "rail_stops_m": [plant.spec.geometry.seat_min_m, plant.spec.geometry.seat_max_m],
+            "fatigue": bool(getattr(args, "fatigue", False)),
+            "ocp_smoothing": dict(OCP_SMOOTHING),
             "frequency_hz": f.meta["frequency_hz"], "weights": f.meta["weights"],
             "duration_s": duration, "strokes_written": int(max(cols["stroke"])),
             "targets": {**m["targets"], **{f"{k}_achieved": v for k, v in

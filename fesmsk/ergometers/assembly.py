@@ -328,6 +328,12 @@ def _seat_visuals_cycle(geom, hip_w, g):
 
 # ---------------------------------------------------------------------- rowing
 
+def rowing_leg_lengths(table) -> tuple[float, float]:
+    """(hip–knee, knee–ankle) lengths (m) of ``table``'s body as the rowing assembly uses them."""
+    leg = _leg_geometry(_load_body(table).model, "ankle")
+    return float(leg.thigh_m), float(leg.leg_m)
+
+
 def build_rowing_model(table, geometry: RowingGeometry, check: bool = True) -> AssembledModel:
     """Assemble ``table``'s body (SegmentTable, or URDF text/path) on a rowing ergometer."""
     g = geometry

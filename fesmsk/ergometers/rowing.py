@@ -20,6 +20,7 @@ quadratic of the stroke q_tr(s) = q_tr0 + c1 s + c2 s² (constant by default).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections import namedtuple
 from dataclasses import dataclass
@@ -30,7 +31,8 @@ from fesmsk._backend import ops
 from fesmsk.errors import InfeasibleError, check_range
 from fesmsk.ergometers._two_link import two_link
 
-__all__ = ["RowingGeometry", "RowingKinematics", "rowing_leg_kinematics",
+__all__ = ["RowingGeometry", "RowingKinematics", "rowing_leg_kinematics", "fit_stretcher",
+           "RAMOS2017_CATCH_KNEE_DEG",
            "check_rowing_feasible", "hip_position"]
 
 RowingKinematics = namedtuple(
@@ -121,6 +123,48 @@ def rowing_leg_kinematics(seat_pos_m, thigh_m, shank_m, geometry: RowingGeometry
         d_hip=d_h + d_tr, d_knee=d_h + d_k, d_ankle=d_k,
         dd_hip=dd_h + dd_tr, dd_knee=dd_h + dd_k, dd_ankle=dd_k,
         q_h=q_h, q_k=q_k, trunk=tr, hip_to_ankle_m=lb)
+
+
+#: Ramos 2017 Table 6.1: the catch at knee_angle −113.461° (OpenSim sign: flexion 113.461°)
+RAMOS2017_CATCH_KNEE_DEG = 113.461
+
+
+def fit_stretcher(geometry: RowingGeometry, thigh_m: float, shank_m: float,
+                  catch_knee_deg: float = RAMOS2017_CATCH_KNEE_DEG) -> RowingGeometry:
+    """The ergometer with its foot stretcher moved for this leg: the rail stops shifted (their
+    distance kept) so that the knee flexion at the front stop (the catch) is ``catch_knee_deg``.
+
+    The seat coordinate is measured from the ankle centres, so moving the stretcher along the
+    rail is a shift of both stops (as on a real ergometer's adjustable stretcher). Solved on
+    :func:`rowing_leg_kinematics` (the knee angle falls monotonically with s)."""
+    from scipy.optimize import brentq  # noqa: PLC0415
+
+    check_range("catch_knee_deg", catch_knee_deg, 20.0, 160.0, "deg")
+    target = math.radians(catch_knee_deg)
+    lb_max = thigh_m + shank_m
+    lo = geometry.hip_height_m * math.sin(geometry.rail_slope_rad) - 0.05
+    hi = lo + 0.05 + math.sqrt(max(lb_max ** 2 - (geometry.hip_height_m
+                                                   * math.cos(geometry.rail_slope_rad)) ** 2,
+                                   1e-12)) - 1e-6
+
+    def knee(s):
+        k = float(rowing_leg_kinematics(s, thigh_m, shank_m, geometry).knee_flexion)
+        return k - target
+
+    grid = np.linspace(max(lo, 1e-3), hi, 400)
+    vals = np.array([knee(s) for s in grid])
+    ok = np.isfinite(vals)
+    sign = np.nonzero(ok[:-1] & ok[1:] & (np.sign(vals[:-1]) != np.sign(vals[1:])))[0]
+    if sign.size == 0:
+        raise InfeasibleError("catch_knee_deg", catch_knee_deg, "no seat position on the rail "
+                              "gives this knee flexion", "for this leg and hip height")
+    j = int(sign[0])
+    s_c = brentq(knee, grid[j], grid[j + 1], xtol=1e-10)
+    travel = geometry.seat_max_m - geometry.seat_min_m
+    return dataclasses.replace(geometry, seat_min_m=s_c, seat_max_m=s_c + travel,
+                               name=f"{geometry.name}_fitted",
+                               source=f"{geometry.source}; stretcher moved: catch at knee "
+                                      f"{catch_knee_deg:g} deg")
 
 
 def _where_s(s: float) -> str:

@@ -28,13 +28,17 @@ RAMOS2017_FIG65 = {0.25: {"max_seat_velocity_m_s": 0.26}, 0.75: {"max_seat_veloc
 
 
 def rowing_plant(subject, preset: str = "ramos2017_rowing", fes_strength: float = 1.0,
-                 ramos_muscles: bool = True, params=None, **spec_kwargs):
+                 ramos_muscles: bool = True, params=None, fit_stretcher: bool = False,
+                 **spec_kwargs):
     """The compiled rowing plant of ``subject`` (a fesmsk.anthropometry.Subject).
 
     ``params``: an identification result (params.json path or loaded dict): the subject's
     identified quadriceps/hamstrings knee-torque map replaces Ramos's Hill muscles
     (:func:`fesmsk.plants.identified_rowing_spec`; ``fes_strength`` and Ramos's F_max scaling
-    do not apply)."""
+    do not apply). ``fit_stretcher``: move the preset's foot stretcher for this subject so that
+    the catch is at Ramos's knee flexion (113.461°, Table 6.1), the stops' distance kept
+    (:func:`fesmsk.ergometers.rowing.fit_stretcher`); the presets' stops are absolute
+    positions set for a 1.80 m rower."""
     from fesmsk.anthropometry import segment_table  # noqa: PLC0415
     from fesmsk.ergometers import load_rowing_preset  # noqa: PLC0415
     from fesmsk.plants import (compile_plant, identified_rowing_spec,  # noqa: PLC0415
@@ -42,6 +46,10 @@ def rowing_plant(subject, preset: str = "ramos2017_rowing", fes_strength: float 
     from fesmsk.plants.rowing_spec import RAMOS2017_MUSCLE_SCALE  # noqa: PLC0415
 
     table, geometry = segment_table(subject), load_rowing_preset(preset)
+    if fit_stretcher:
+        from fesmsk.ergometers.assembly import rowing_leg_lengths  # noqa: PLC0415
+        from fesmsk.ergometers.rowing import fit_stretcher as _fit  # noqa: PLC0415
+        geometry = _fit(geometry, *rowing_leg_lengths(table))
     if params is not None:
         return compile_plant(identified_rowing_spec(params, table, geometry, **spec_kwargs))
     if ramos_muscles:
