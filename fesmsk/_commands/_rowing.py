@@ -7,6 +7,29 @@ from fesmsk._commands._args import number
 ROWING_ONLY = ("constant", "pd", "attractor")
 
 
+def summary_blocks(plant, subject, preset, args) -> dict:
+    """summary.json's ``subject``, ``ergometer`` and ``geometry`` blocks of a rowing run (what
+    `fesmsk view` rebuilds the rower from)."""
+    g = plant.spec.geometry
+    return {"subject": {"height_m": subject.height_m, "mass_kg": subject.mass_kg,
+                        "sex": subject.sex, "table": subject.table,
+                        "segment_lengths_m": dict(subject.segment_lengths_m),
+                        "muscles": list(plant.muscles), "passive": plant.spec.passive,
+                        "actuation": plant.spec.actuation,
+                        "params": getattr(args, "params", None)},
+            "ergometer": "rowing",
+            "geometry": {"kind": "rowing", "preset": preset,
+                         "fit_stretcher": bool(getattr(args, "fit_stretcher", False)), **{
+                             k: getattr(g, k) for k in (
+                                 "hip_height_m", "seat_min_m", "seat_max_m", "rail_slope_rad",
+                                 "foot_angle_rad", "trunk_rad", "trunk_rad_per_m",
+                                 "trunk_rad_per_m2", "knee_extension_limit_deg",
+                                 "handle_height_m", "seat_mass_kg", "handle_mass_kg", "name",
+                                 "source")},
+                         "chain": dict(plant.spec.chain.__dict__),
+                         "constants": dict(plant.constants)}}
+
+
 def _plant(make, args):
     """``make()`` (a rowing plant), an infeasible fit of the preset naming --fit-stretcher."""
     from fesmsk.errors import InfeasibleError  # noqa: PLC0415
@@ -100,22 +123,7 @@ def run(args) -> int:
     ang = {n: q[:, j] for j, n in enumerate(names)}
     write_mot(out / "motion.mot", traj.t_s, {**ang, "handle_slide": traj.states["handle"]},
               angular=[n for n in names if n != "seat_slide"], name="fesmsk_simulate_rowing")
-    g = plant.spec.geometry
-    summary = {"subject": {"height_m": subject.height_m, "mass_kg": subject.mass_kg,
-                           "sex": subject.sex, "table": subject.table,
-                           "segment_lengths_m": dict(subject.segment_lengths_m),
-                           "muscles": list(plant.muscles), "passive": plant.spec.passive,
-                           "actuation": plant.spec.actuation, "params": args.params},
-               "ergometer": "rowing",
-               "geometry": {"kind": "rowing", "preset": preset, **{
-                   k: getattr(g, k) for k in ("hip_height_m", "seat_min_m", "seat_max_m",
-                                              "rail_slope_rad", "foot_angle_rad", "trunk_rad",
-                                              "trunk_rad_per_m", "trunk_rad_per_m2",
-                                              "knee_extension_limit_deg", "handle_height_m",
-                                              "seat_mass_kg", "handle_mass_kg", "name",
-                                              "source")},
-                   "chain": dict(plant.spec.chain.__dict__),
-                   "constants": dict(plant.constants)},
+    summary = {**summary_blocks(plant, subject, preset, args),
                "program": program.describe(),
                "stimulation": {"frequency_hz": program.stimulator.frequency_hz,
                                "fes_strength": plant.spec.fes_strength,
@@ -264,17 +272,11 @@ def run_optimise(args) -> int:
           "max_seat_velocity_m_s": m["max_seat_velocity_m_s"],
           "seat_travel_m": m["achieved"]["seat_travel_m"],
           "handle_travel_m": float(handle.max() - handle.min())}
-    summ = {"ergometer": "rowing", "problem": "periodic stroke OCP",
+    summ = {**summary_blocks(plant, subject, preset, args), "problem": "periodic stroke OCP",
             "ipopt_status": sol.status, "iterations": sol.iterations,
             "method": sol.method, "objective": sol.objective, "cost_terms": sol.cost_terms,
             "formulation_s": res.formulation_s, "build_s": res.build_s, "solve_s": res.solve_s,
-            "subject": {"height_m": subject.height_m, "mass_kg": subject.mass_kg,
-                        "sex": subject.sex, "muscles": list(plant.muscles),
-                        "actuation": plant.spec.actuation,
-                        "params": getattr(args, "params", None)},
-            "preset": preset, "fit_stretcher": bool(args.fit_stretcher),
-            "rail_stops_m": [plant.spec.geometry.seat_min_m, plant.spec.geometry.seat_max_m],
-            "fatigue": bool(getattr(args, "fatigue", False)),
+            "preset": preset, "fatigue": bool(getattr(args, "fatigue", False)),
             "ocp_smoothing": dict(OCP_SMOOTHING),
             "frequency_hz": f.meta["frequency_hz"], "weights": f.meta["weights"],
             "duration_s": duration, "strokes_written": int(max(cols["stroke"])),
