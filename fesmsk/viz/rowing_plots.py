@@ -74,10 +74,12 @@ def plot_rowing(columns: dict, metrics: dict, path, title: str = "FES rowing"):
         x.set_xlim(t[0], t[-1])
     handles = [matplotlib.patches.Patch(color=v, label=k.replace("_", " "))
                for k, v in _STATE_COLOURS.items()]
-    fig.legend(handles=handles, loc="upper right", ncol=4, fontsize=8)
     m = metrics
     fig.suptitle(f"{title}: {m['strokes_per_min']:.1f} strokes/min, max seat velocity "
                  f"{m['max_seat_velocity_m_s']:.2f} m/s, seat travel {m['seat_travel_m']:.2f} m, "
                  f"handle travel {m['handle_travel_m']:.2f} m\n(a) seat   (b) handle",
-                 fontsize=10, x=0.4)
+                 fontsize=10)
+    # the stroke-state legend in its own row below the panels (at the top it hid the title);
+    # "outside" makes constrained_layout reserve the room
+    fig.legend(handles=handles, loc="outside lower center", ncol=4, fontsize=8, frameon=False)
     return write_png(fig, path, dpi=100)
