@@ -190,3 +190,19 @@ def test_fuzzy_controller_rows_with_less_stimulation_than_constant():
     assert m["strokes"] >= 3 and m["stalls"] == 0
     assert m["strokes_per_min"] >= c["strokes_per_min"]
     assert sum(m["mean_activation"].values()) < sum(c["mean_activation"].values())
+
+
+def test_attractor_gains_retuned_on_fesmsk_plant_row_without_stalls(tmp_path):
+    # docs/rowing.md "Table 6.3 re-tuned": Table 6.3's ATT+OSC stalls on fesmsk's plant (1
+    # stroke, 2 stalls in 10 s); the GA re-tuning (pipelines/ramos2017_rowing/retune.py,
+    # FESMSK_RETUNED) rows at its 24 strokes/min target without a stall
+    out = {}
+    for gains in ("ramos2017", "fesmsk"):
+        d = tmp_path / gains
+        assert main(["simulate", "--ergometer", "rowing", *SUBJECT, "--controller", "attractor",
+                     "--attractor-variant", "att_osc", "--attractor-gains", gains,
+                     "--duration-s", "10", "--no-progress", "--out", str(d)]) == 0
+        out[gains] = json.loads((d / "summary.json").read_text())["metrics"]
+    assert out["ramos2017"]["stalls"] >= 1
+    assert out["fesmsk"]["stalls"] == 0 and out["fesmsk"]["strokes"] >= 4
+    assert abs(out["fesmsk"]["strokes_per_min"] - 24.0) < 0.5

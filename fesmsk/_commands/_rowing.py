@@ -68,6 +68,10 @@ def add_rowing_args(p) -> None:
                    help="move the foot stretcher for this subject: the catch at Ramos's knee "
                         "flexion 113.5 deg, the stops' distance kept (the presets' stops are "
                         "set for a 1.80 m rower)")
+    r.add_argument("--attractor-gains", choices=("ramos2017", "fesmsk"), default="ramos2017",
+                   help="attractor parameters: ramos2017 = Table 6.3 (GA-tuned on Ramos's "
+                        "OpenSim model), fesmsk = Table 6.3 re-tuned by GA on fesmsk's plant "
+                        "(att and att_osc only; docs/rowing.md)")
     r.add_argument("--arm-peak-force-n", type=number(0.0, 2000.0, "N"), default=150.0,
                    help="peak of the voluntary half-sine arm pull (N, default 150)")
     r.add_argument("--arm-pull-s", type=number(0.05, 10.0, "s"), default=0.6,
@@ -105,11 +109,18 @@ def run(args) -> int:
         import dataclasses
         import math
 
-        from fesmsk.control.rowing_attractor import RAMOS2017_TABLE_6_3
+        from fesmsk.control.rowing_attractor import FESMSK_RETUNED, RAMOS2017_TABLE_6_3
         kind = args.attractor_variant
+        table = RAMOS2017_TABLE_6_3
+        if args.attractor_gains == "fesmsk":
+            if kind not in FESMSK_RETUNED:
+                raise InputError("--attractor-gains", "fesmsk", f"re-tuned for "
+                                 f"{', '.join(FESMSK_RETUNED)} only, not {kind}")
+            table = FESMSK_RETUNED
+        extra["params"] = table[kind]
         if rate is not None:
             w = 2 * math.pi * check_range("stroke_rate_spm", rate, 1.0, 60.0, "strokes/min") / 60
-            extra["params"] = dataclasses.replace(RAMOS2017_TABLE_6_3[kind], omega_ref_rad_s=w)
+            extra["params"] = dataclasses.replace(table[kind], omega_ref_rad_s=w)
         rate = None
     program = rowing_program(plant, kind, activation=args.activation,
                              stroke_rate_spm=rate, arm=arm, **extra)

@@ -47,7 +47,7 @@ from fesmsk.errors import check_choice, check_range
 from fesmsk.numerics import rk4_step
 
 __all__ = ["AttractorParams", "MatsuokaParams", "AttractorRowingLaw", "VARIANTS",
-           "RAMOS2017_TABLE_6_3", "timing_rhs", "matsuoka_rhs"]
+           "RAMOS2017_TABLE_6_3", "FESMSK_RETUNED", "timing_rhs", "matsuoka_rhs"]
 
 VARIANTS = ("att", "att_amp", "att_osc", "att_osc_amp")
 
@@ -70,6 +70,18 @@ class AttractorParams:
 RAMOS2017_TABLE_6_3 = {"att": AttractorParams(), "att_amp": AttractorParams(),
                        "att_osc": AttractorParams(omega_ref_rad_s=2.30),
                        "att_osc_amp": AttractorParams(omega_ref_rad_s=2.30)}
+
+
+#: Table 6.3 re-tuned by GA on fesmsk's rowing plant (pipelines/ramos2017_rowing/retune.py:
+#: population 10, 10 generations, seed 2017, assumed fitness |spm − 24|/24 + stalls + 0.5 mean
+#: activation; docs/rowing.md), rounded to 3 decimals. 1.80 m / 75 kg, 10 s: ATT+OSC 24.0
+#: strokes/min, no stall (Table 6.3: 1 stroke, 2 stalls); ATT 18.95 (Table 6.3: 13.4).
+FESMSK_RETUNED = {
+    "att": AttractorParams(a=3.638, b=2.869, q_per_m=1.463, omega_ref_rad_s=3.561,
+                           source="fesmsk GA re-tuning of Ramos 2017 Table 6.3 (docs/rowing.md)"),
+    "att_osc": AttractorParams(a=2.497, b=4.114, a_c1_rad_s=3.315, omega_ref_rad_s=1.779,
+                               source="fesmsk GA re-tuning of Ramos 2017 Table 6.3 "
+                                      "(docs/rowing.md)")}
 
 
 @dataclass(frozen=True)
