@@ -195,3 +195,14 @@ def test_stroke_with_fatigue_balances_fatigue_and_recovery():
         loss = np.sum(h * 0.5 * (fz[:-1] + fz[1:])) / RAMOS2017.t_recovery_s
         assert gain == pytest.approx(loss, rel=2e-3, abs=1e-7), mu
     assert m["mean_fatigue"]["hamstrings"] > m["mean_fatigue"]["quadriceps"] >= 0.0
+
+
+def test_fatigue_flags_write_fatigue_columns(tmp_path):
+    from fesmsk.studies.rowing import rowing_columns, rowing_program, run_rowing
+    from fesmsk.muscles.activation.fatigue import RAMOS2017
+
+    p = rowing_plant(Subject(1.80, 75.0, "male"), fatigue=RAMOS2017)
+    prog = rowing_program(p, "constant", activation=0.5)
+    cols = rowing_columns(run_rowing(p, prog, 1.0), prog)
+    f = cols["vasti_r_fatigue"]
+    assert f[0] == 0.0 and f.max() > 0.0 and np.all((f >= 0.0) & (f < 1.0))   # from rest

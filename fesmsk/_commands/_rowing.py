@@ -228,6 +228,8 @@ def optimise_columns(plant, f, sol, duration_s: float) -> dict:
         out[f"{m}_pulse_width_us"] = 1e6 * widths[ki, i]
         out[f"{m}_force_N"] = st[f"F_{m}"][node]
         out[f"{m}_activation"] = act[node, i]
+        if f"fatigue_{m}" in st:                 # periodic, so the node index repeats
+            out[f"{m}_fatigue"] = st[f"fatigue_{m}"][node]
     return out
 
 

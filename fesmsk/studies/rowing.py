@@ -137,6 +137,8 @@ def rowing_columns(traj, program) -> dict:
         out[f"{m}_pulse_width_us"] = 1e6 * traj.pulse_width_s[:, i]
         out[f"{m}_force_N"] = st[f"F_{m}"]
         out[f"{m}_activation"] = o["activation"][:, i]
+        if f"fatigue_{m}" in st:                     # Ramos 2017 eq. 4.2 (spec.fatigue)
+            out[f"{m}_fatigue"] = st[f"fatigue_{m}"]
     return out
 
 

@@ -22,8 +22,9 @@ calcium is the train's periodic steady state (60-pulse pre-roll). The reference 
 not a constraint: the optimum reports the achieved travel and rate. The guess is a forward
 simulation on the same plant (:func:`tracking_guess`, default): fesmsk's PD tracking law of
 s_ref (:class:`fesmsk.control.rowing_laws.SeatTrackingLaw`, every muscle pulsed at every
-interval as in the OCP, no arm pull) run for ``GUESS_PERIODS`` = 3 strokes from rest; its
-third stroke, sampled at the pulse instants (no time scaling), is the guess. The older guess
+interval as in the OCP, no arm pull) run for ``GUESS_PERIODS`` = 3 strokes from s_ref(0) with
+straight arms (:func:`_state_at_seat`); its third stroke, sampled at the pulse instants (no
+time scaling), is the guess. The older guess
 (``guess="fsc"``, :func:`simulation_guess`: the constant-activation FSC paced at the target
 rate, its last stroke time-scaled onto the nodes) is kept as the benchmark's baseline: it
 starts IPOPT at a primal infeasibility of 121 (vs 0.6) and takes 251 iterations instead of 23
