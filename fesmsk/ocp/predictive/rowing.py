@@ -27,7 +27,7 @@ straight arms (:func:`_state_at_seat`); its third stroke, sampled at the pulse i
 time scaling), is the guess. The older guess
 (``guess="fsc"``, :func:`simulation_guess`: the constant-activation FSC paced at the target
 rate, its last stroke time-scaled onto the nodes) is kept as the benchmark's baseline: it
-starts IPOPT at a primal infeasibility of 121 (vs 0.6) and takes 251 iterations instead of 23
+starts IPOPT at a primal infeasibility of 121 (vs 3.7) and takes 251 iterations instead of 23
 to the same optimum (docs/rowing.md).
 
 **What the OCP smooths (OCP-only, documented choice).** The OCP runs on the same compiled
