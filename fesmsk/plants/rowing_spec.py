@@ -24,8 +24,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from fesmsk.ergometers.rowing_drivetrain import ArmLink, ChainFlywheel, RailStops
-from fesmsk.errors import InputError, check_choice, check_range
-from fesmsk.plants.spec import ACTUATIONS, DEFAULT_FES_STRENGTH, MuscleDrive
+from fesmsk.errors import InputError, check_range
+from fesmsk.plants.spec import DEFAULT_FES_STRENGTH, MuscleDrive, check_drive_fields
 
 __all__ = ["RowingPlantSpec", "RAMOS2017_ROWING_MUSCLES", "RAMOS2017_MUSCLE_SCALE", "ROWING_PASSIVE_MODELS"]
 
@@ -64,39 +64,16 @@ class RowingPlantSpec:
     source: str = ""
 
     def __post_init__(self):
-        check_choice("passive", self.passive, ROWING_PASSIVE_MODELS)
-        check_choice("actuation", self.actuation, ACTUATIONS)
-        if self.passive == "hill" and self.actuation != "hill":
-            raise InputError("passive", self.passive, "'hill' needs Hill actuation (muscle "
-                             "paths); use 'silder2007' or 'none'")
-        ms = tuple(self.muscles)
-        if not ms or not all(isinstance(m, MuscleDrive) for m in ms):
-            raise InputError("muscles", ms, "needs at least one MuscleDrive")
-        names = [m.name for m in ms]
-        if len(set(names)) != len(names):
-            raise InputError("muscles", names, "muscle names must be unique")
-        if self.actuation == "knee_torque":
-            for m in ms:
-                if m.knee_sign not in (-1, 1) or not m.knee_moment_arm_m > 0:
-                    raise InputError(f"muscles[{m.name}]", (m.knee_sign, m.knee_moment_arm_m),
-                                     "knee-torque actuation needs knee_sign ±1 and a moment "
-                                     "arm > 0 m")
-        object.__setattr__(self, "muscles", ms)
+        check_drive_fields(self, ROWING_PASSIVE_MODELS)
         if self.fatigue is not None:
             from fesmsk.muscles.activation.fatigue import Ramos2017FatigueParams  # noqa: PLC0415
             if not isinstance(self.fatigue, Ramos2017FatigueParams):
                 raise InputError("fatigue", type(self.fatigue).__name__, "the rowing plant "
                                  "takes Ramos2017FatigueParams (first-order fatigue) or None")
-        check_range("fes_strength", self.fes_strength, 0.0, 1.0)
         scale = tuple((str(k), float(v)) for k, v in dict(self.muscle_scale).items())
         for k, v in scale:
             check_range(f"muscle_scale[{k}]", v, 0.0, 10.0)
         object.__setattr__(self, "muscle_scale", scale)
-        check_range("reference_frequency_hz", self.reference_frequency_hz, 1.0, 100.0, "Hz")
-        check_range("reference_pulse_width_s", self.reference_pulse_width_s, 1e-6, 2e-3, "s")
-        if self.passive_damping_Nms_per_rad is not None:
-            check_range("passive_damping_Nms_per_rad", self.passive_damping_Nms_per_rad, 0.0,
-                        50.0, "N·m·s/rad")
 
     @property
     def muscle_names(self) -> tuple:

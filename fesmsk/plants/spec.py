@@ -86,6 +86,38 @@ class MuscleDrive:
         return self.name[:-2]
 
 
+def check_drive_fields(spec, passive_models) -> None:
+    """Check the fields every plant spec shares (cycling and rowing): actuation and passive
+    model (``passive_models`` the spec's allowed ones), the muscle drives (at least one, unique
+    names, knee sign and moment arm for knee-torque actuation; stored as a tuple), FES
+    strength, reference train and joint damping. InputError names the field."""
+    check_choice("actuation", spec.actuation, ACTUATIONS)
+    check_choice("passive", spec.passive, passive_models)
+    if spec.passive == "hill" and spec.actuation != "hill":
+        alt = [f"'{p}'" for p in passive_models if p != "hill"]
+        raise InputError("passive", spec.passive, "'hill' needs Hill actuation (muscle "
+                         f"paths); use {', '.join(alt[:-1])} or {alt[-1]}")
+    ms = tuple(spec.muscles)
+    if not ms or not all(isinstance(m, MuscleDrive) for m in ms):
+        raise InputError("muscles", ms, "needs at least one MuscleDrive")
+    names = [m.name for m in ms]
+    if len(set(names)) != len(names):
+        raise InputError("muscles", names, "muscle names must be unique")
+    if spec.actuation == "knee_torque":
+        for m in ms:
+            if m.knee_sign not in (-1, 1) or not m.knee_moment_arm_m > 0:
+                raise InputError(f"muscles[{m.name}]", (m.knee_sign, m.knee_moment_arm_m),
+                                 "knee-torque actuation needs knee_sign ±1 and a moment "
+                                 "arm > 0 m")
+    object.__setattr__(spec, "muscles", ms)
+    check_range("fes_strength", spec.fes_strength, 0.0, 1.0)
+    check_range("reference_frequency_hz", spec.reference_frequency_hz, 1.0, 100.0, "Hz")
+    check_range("reference_pulse_width_s", spec.reference_pulse_width_s, 1e-6, 2e-3, "s")
+    if spec.passive_damping_Nms_per_rad is not None:
+        check_range("passive_damping_Nms_per_rad", spec.passive_damping_Nms_per_rad, 0.0,
+                    50.0, "N·m·s/rad")
+
+
 @dataclass(frozen=True)
 class CyclingPlantSpec:
     """Everything a cycling plant is compiled from (see module docstring; SI units)."""
@@ -108,31 +140,8 @@ class CyclingPlantSpec:
     source: str = ""
 
     def __post_init__(self):
-        check_choice("actuation", self.actuation, ACTUATIONS)
-        check_choice("passive", self.passive, PASSIVE_MODELS)
-        if self.passive == "hill" and self.actuation != "hill":
-            raise InputError("passive", self.passive, "'hill' needs Hill actuation (muscle "
-                             "paths); use 'silder2007', 'riener1999' or 'none'")
-        ms = tuple(self.muscles)
-        if not ms or not all(isinstance(m, MuscleDrive) for m in ms):
-            raise InputError("muscles", ms, "needs at least one MuscleDrive")
-        names = [m.name for m in ms]
-        if len(set(names)) != len(names):
-            raise InputError("muscles", names, "muscle names must be unique")
-        if self.actuation == "knee_torque":
-            for m in ms:
-                if m.knee_sign not in (-1, 1) or not m.knee_moment_arm_m > 0:
-                    raise InputError(f"muscles[{m.name}]", (m.knee_sign, m.knee_moment_arm_m),
-                                     "knee-torque actuation needs knee_sign ±1 and a moment "
-                                     "arm > 0 m")
-        object.__setattr__(self, "muscles", ms)
-        check_range("fes_strength", self.fes_strength, 0.0, 1.0)
-        check_range("reference_frequency_hz", self.reference_frequency_hz, 1.0, 100.0, "Hz")
-        check_range("reference_pulse_width_s", self.reference_pulse_width_s, 1e-6, 2e-3, "s")
+        check_drive_fields(self, PASSIVE_MODELS)
         check_range("coulomb_smoothing_rad_s", self.coulomb_smoothing_rad_s, 1e-4, 10.0, "rad/s")
-        if self.passive_damping_Nms_per_rad is not None:
-            check_range("passive_damping_Nms_per_rad", self.passive_damping_Nms_per_rad, 0.0,
-                        50.0, "N·m·s/rad")
 
     @property
     def muscle_names(self) -> tuple:
