@@ -80,6 +80,22 @@ def _reference(ding: d7.Ding2007Params, spec: CyclingPlantSpec) -> tuple[float, 
     return f_ref, a_ref
 
 
+def knee_torque_forces(ms, F, J_knee: dict, qdot):
+    """Generalized forces of knee-torque actuation on a 1-DOF plant (cycling crank, rowing
+    seat): per muscle J_knee,side τ_knee with τ_knee = s_m r_m F_m A_TV(s_m J_knee q̇) (Anderson
+    2007 torque-velocity when ω1, ω2 are given); ``J_knee``: {'r': ∂θ_knee,r/∂q, 'l': …},
+    ``F`` the (fatigue-scaled) forces."""
+    rows = []
+    for i, m in enumerate(ms):
+        jk = J_knee[m.side]
+        tau_k = m.knee_sign * m.knee_moment_arm_m * F[i]
+        if math.isfinite(m.omega1_rad_s) and math.isfinite(m.omega2_rad_s):
+            tau_k = tau_k * curves.anderson_torque_velocity(m.knee_sign * jk * qdot,
+                                                            m.omega1_rad_s, m.omega2_rad_s)
+        rows.append(jk * tau_k)
+    return ca.vertcat(*rows)
+
+
 def _position_terms(spec, asm, dyn, layer, th, q, J, qi, vi) -> dict:
     """Exact crank-angle functions: {'M': [M_red], 'G': [gravity torque], 'passive':
     [elastic crank torque, damping coefficient], 'l_mt': path lengths, 'J_knee': [r, l]}."""
@@ -169,15 +185,7 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     else:
         act = F * keep / ca.DM([fr for fr, _ in refs])
         l_mt = v_mt = ca.SX.zeros(nm)                   # no paths: joint-level actuation
-        rows = []
-        for i, m in enumerate(ms):
-            jk = pos["J_knee"][0 if m.side == "r" else 1]
-            tau_k = m.knee_sign * m.knee_moment_arm_m * F[i] * keep[i]
-            if math.isfinite(m.omega1_rad_s) and math.isfinite(m.omega2_rad_s):
-                tau_k = tau_k * curves.anderson_torque_velocity(m.knee_sign * jk * w,
-                                                                m.omega1_rad_s, m.omega2_rad_s)
-            rows.append(jk * tau_k)
-        tc_m = ca.vertcat(*rows)
+        tc_m = knee_torque_forces(ms, F * keep, dict(zip("rl", pos["J_knee"])), w)
     tau_mus = ca.sum1(tc_m)
 
     # --- passive joints, load, inertia ---------------------------------------------------

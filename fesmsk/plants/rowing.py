@@ -95,7 +95,7 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
     from fesmsk.ergometers import build_rowing_model  # noqa: PLC0415
     from fesmsk.ergometers.dynamics import ReducedRowingDynamics  # noqa: PLC0415
     from fesmsk.muscles.layer import MuscleLayer  # noqa: PLC0415
-    from fesmsk.plants.cycling import _reference  # noqa: PLC0415
+    from fesmsk.plants.cycling import _reference, knee_torque_forces  # noqa: PLC0415
 
     g = spec.geometry
     asm = build_rowing_model(spec.table, g, check=spec.check_feasibility)
@@ -152,15 +152,8 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
         layer = None
         act = F * keep / ca.DM([fr for fr, _ in refs])
         l_mt = v_mt = ca.SX.zeros(nm)
-        rows = []
-        for i, m in enumerate(ms):
-            jk = J[vi[f"knee_flexion_{m.side}"]]
-            tau_k = m.knee_sign * m.knee_moment_arm_m * F[i] * keep[i]
-            if math.isfinite(m.omega1_rad_s) and math.isfinite(m.omega2_rad_s):
-                tau_k = tau_k * curves.anderson_torque_velocity(m.knee_sign * jk * sd,
-                                                                m.omega1_rad_s, m.omega2_rad_s)
-            rows.append(jk * tau_k)
-        f_m = ca.vertcat(*rows)
+        f_m = knee_torque_forces(ms, F * keep,
+                                 {k: J[vi[f"knee_flexion_{k}"]] for k in "rl"}, sd)
     f_mus = ca.sum1(f_m)
 
     # --- passive joints (Silder 2007 + damping), stops --------------------------------------
