@@ -131,7 +131,8 @@ def _exchange(a: Path, b: Path) -> bool:
     raise OSError(err, os.strerror(err), str(a))  # pragma: no cover
 
 
-def _sha256(path: Path) -> str:
+def sha256_file(path: Path) -> str:
+    """Hex SHA-256 of a file's bytes (read in 1 MiB chunks)."""
     h = hashlib.sha256()
     with open(path, "rb") as fh:
         for chunk in iter(lambda: fh.read(1 << 20), b""):
@@ -199,7 +200,7 @@ class OutputSet:
                     "arguments": self.argv, "started": self._t0,
                     "finished": time.strftime("%Y-%m-%d %H:%M:%S"),
                     "files": {str(p.relative_to(self.tmp)): {"bytes": p.stat().st_size,
-                                                             "sha256": _sha256(p)}
+                                                             "sha256": sha256_file(p)}
                               for p in files}}
         write_json(self.tmp / MANIFEST_NAME, manifest)
         mask = os.umask(0)

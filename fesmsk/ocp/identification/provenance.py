@@ -15,21 +15,15 @@ import hashlib
 import json
 from pathlib import Path
 
+from fesmsk.io.outset import sha256_file
+
 INPUT_FILES = ("subject.json", "trials.csv", "pulses.csv", "torque.csv")
-
-
-def _sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for chunk in iter(lambda: fh.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
 
 
 def input_digests(subject_dir) -> dict[str, str]:
     """SHA-256 of each input file of a subject folder ("missing" for an absent one)."""
     d = Path(subject_dir)
-    return {f: (_sha256_file(d / f) if (d / f).is_file() else "missing") for f in INPUT_FILES}
+    return {f: (sha256_file(d / f) if (d / f).is_file() else "missing") for f in INPUT_FILES}
 
 
 def _plain(obj):
