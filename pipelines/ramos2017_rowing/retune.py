@@ -45,7 +45,8 @@ def fitness(m: dict, spm_target: float = SPM_TARGET) -> float:
     return float(err + m.get("stalls", 0) + 0.5 * (act["quadriceps"] + act["hamstrings"]))
 
 
-def _run(variant: str, values: dict, duration_s: float) -> dict:
+def _simulate(variant: str, values: dict, duration_s: float):
+    """(program, trajectory) of one 10 s run with Table 6.3 updated by ``values``."""
     from fesmsk.anthropometry import Subject
     from fesmsk.control.rowing_attractor import RAMOS2017_TABLE_6_3
     from fesmsk.studies.rowing import rowing_plant, rowing_program, run_rowing
@@ -53,13 +54,21 @@ def _run(variant: str, values: dict, duration_s: float) -> dict:
     plant = rowing_plant(Subject(1.80, 75.0, "male"))          # compiled once per process
     params = dataclasses.replace(RAMOS2017_TABLE_6_3[variant], **values)
     prog = rowing_program(plant, variant, params=params)
-    m = run_rowing(plant, prog, duration_s).metrics
+    return prog, run_rowing(plant, prog, duration_s)
+
+
+def _metrics(traj) -> dict:
+    m = traj.metrics
     keep = ("strokes", "stalls", "strokes_per_min", "max_seat_velocity_m_s", "seat_travel_m",
             "efficiency_pct")
     out = {k: m[k] for k in keep}
     out["mean_activation"] = dict(m["mean_activation"])
     out["nonzero_mean_activation"] = dict(m["nonzero_mean_activation"])
     return out
+
+
+def _run(variant: str, values: dict, duration_s: float) -> dict:
+    return _metrics(_simulate(variant, values, duration_s)[1])
 
 
 def _evaluate(task):
@@ -137,7 +146,8 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     write_csv(out / "evaluations.csv", rows=rows)
     base = _run(args.variant, {}, args.duration_s)
-    tuned = _run(args.variant, best, args.duration_s)
+    prog, traj = _simulate(args.variant, best, args.duration_s)
+    tuned = _metrics(traj)
     summary = {"variant": args.variant, "fitness": "J = |spm - 24|/24 + stalls + 0.5 (mean_Q + "
                "mean_H) (ASSUMED; the thesis gives no rowing fitness)",
                "population": args.population, "generations": args.generations,
@@ -146,13 +156,9 @@ def main(argv=None) -> int:
                              "metrics": base, "J": fitness(base)},
                "retuned": {"params": best, "metrics": tuned, "J": fitness(tuned)}}
     atomic_write_text(out / "best.json", json.dumps(summary, indent=2, default=float))
-    from fesmsk.anthropometry import Subject
-    from fesmsk.studies.rowing import rowing_columns, rowing_plant, rowing_program, run_rowing
+    from fesmsk.studies.rowing import rowing_columns
     from fesmsk.viz.rowing_plots import plot_rowing
 
-    plant = rowing_plant(Subject(1.80, 75.0, "male"))
-    prog = rowing_program(plant, args.variant, params=dataclasses.replace(table, **best))
-    traj = run_rowing(plant, prog, args.duration_s)
     plot_rowing(rowing_columns(traj, prog), traj.metrics, out / "best.png",
                 title=f"FES rowing, {args.variant} re-tuned")
     print(f"{args.variant}: J {fitness(base):.3f} (Table 6.3) -> {fitness(tuned):.3f} "
