@@ -53,6 +53,16 @@ def _os_message(exc: OSError) -> str:
     return f"{names}: {exc.strerror or exc}" if names else str(exc.strerror or exc)
 
 
+def _check_out_early(args) -> None:
+    """Before any work: ``--out`` / ``--html`` is not a declared input and does not contain
+    one (:func:`fesmsk.io.outset.check_against_inputs`; the output set checks the rest)."""
+    from fesmsk.io.outset import check_against_inputs
+    for flag in ("out", "html"):
+        value = getattr(args, flag, None)
+        if isinstance(value, str) and value.strip():
+            check_against_inputs(value, f"--{flag}", is_file=True)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = OneLineParser(
         prog="fesmsk",
@@ -70,8 +80,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from fesmsk.io.outset import abort_open
+    from fesmsk.io.outset import abort_open, clear_inputs
 
+    clear_inputs()          # inputs are declared while the arguments are parsed
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -83,6 +94,7 @@ def main(argv: list[str] | None = None) -> int:
             if sig is not None and signal.getsignal(sig) in (signal.SIG_DFL, None):
                 saved[sig] = signal.signal(sig, _terminate)
     try:
+        _check_out_early(args)
         rc = args.func(args)
     except FesmskError as exc:
         abort_open(str(exc))

@@ -131,7 +131,9 @@ def test_dead_worker_becomes_a_failed_row(tmp_path):
     from fesmsk.ocp.identification.batch import _result
 
     (tmp_path / "S009").mkdir()
-    (tmp_path / "S009" / "params.json").write_text("{}")   # from an earlier run
+    (tmp_path / "S009" / "params.json").write_text("{}")   # from an earlier run (its
+    (tmp_path / "S009" / "fesmsk-output.json").write_text(    # output set's manifest)
+        json.dumps({"format": "fesmsk-output", "command": "identify", "files": {}}))
     fut = Future()
     fut.set_exception(BrokenProcessPool("a worker process died"))
     row = _result(fut, "data/S009", tmp_path)

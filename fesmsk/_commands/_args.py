@@ -73,3 +73,12 @@ def number(lo: float | None = None, hi: float | None = None, unit: str = "", *,
 
     parse.__name__ = "integer" if integer else "number"
     return parse
+
+
+def input_path(text: str) -> str:
+    """argparse ``type=`` of a flag that names an input file or folder: declares it
+    (:func:`fesmsk.io.outset.declare_inputs`), so that no output of the command may be it, lie
+    inside it or contain it."""
+    from fesmsk.io.outset import declare_inputs
+    declare_inputs(text)
+    return text

@@ -11,7 +11,7 @@ fitness (Abdulla 2021 eq. 9–11), ``ding2003`` Ding 2003 fatigue of A, τ1, K_m
 
 from __future__ import annotations
 
-from fesmsk._commands._args import number
+from fesmsk._commands._args import number, input_path
 from fesmsk.errors import InputError
 
 __all__ = ["add_controller_args", "parse_disturbances", "program_from_args", "DISTURBANCES"]
@@ -29,7 +29,7 @@ def add_controller_args(p) -> None:
                    help="a Ramos 2017 controller (qh-manual, qh-pi1, qh-pi2, qhg-pi, qhg-pid, "
                         "qhg-pi-osc, qhg-fuzzy): its law, gains, windows and braking; "
                         "overrides --controller")
-    c.add_argument("--gains", default=None, metavar="YAML",
+    c.add_argument("--gains", default=None, metavar="YAML", type=input_path,
                    help="gains and windows from `fesmsk tune` (best.yaml)")
     c.add_argument("--kp", type=number(0.0, 100.0), default=None,
                    help="K_p per rad/s (default 0.35, Ramos 2017 Table 5.3 QHG-PI)")

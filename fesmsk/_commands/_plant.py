@@ -9,7 +9,7 @@ moving trike's reflected inertia (``--vehicle``). Model: ``--passive`` and ``--f
 
 from __future__ import annotations
 
-from fesmsk._commands._args import add_seat_args, number
+from fesmsk._commands._args import add_seat_args, number, input_path
 
 
 VEHICLES = ("none", "trainer", "road")
@@ -22,7 +22,7 @@ def add_plant_args(parser, default_preset: str | None, preset_help: str,
     s.add_argument("--mass-kg", type=float, default=None, help="body mass (kg)")
     s.add_argument("--sex", default=None, help="male or female")
     s.add_argument("--table", default="deleva", help="anthropometric table: winter or deleva")
-    s.add_argument("--params", default=None, metavar="PARAMS_JSON",
+    s.add_argument("--params", default=None, metavar="PARAMS_JSON", type=input_path,
                    help="identification result (fesmsk identify OUT/<subject>/params.json): "
                         "its quadriceps/hamstrings Ding parameters and a(theta) drive the "
                         "muscles through the identification's torque map; height, mass, sex "

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from fesmsk._commands._args import number
+from fesmsk._commands._args import number, input_path
 from fesmsk._commands._cluster import add_tls_args, tls_of
 
 _EPILOG = """examples:
@@ -27,7 +27,7 @@ def register(subparsers) -> None:
                     "Anderson torque generators for every subject folder, on a local process "
                     "pool or a Dask cluster. Subjects already done are skipped unless --force.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("dirs", nargs="+", metavar="DIR",
+    p.add_argument("dirs", nargs="+", metavar="DIR", type=input_path,
                    help="subject folders or folders containing subject folders")
     p.add_argument("--out", required=True, help="output folder")
     g = p.add_mutually_exclusive_group()

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
-from fesmsk._commands._args import add_subject_args, number, subject_from_args
+from fesmsk._commands._args import (add_subject_args, input_path, number,
+                                    subject_from_args)
 
 _BUILD_EPILOG = """examples:
   fesmsk model build --height-m 1.75 --mass-kg 70 --sex male --ergometer cycle \\
@@ -68,7 +69,7 @@ def register(subparsers) -> None:
                                           "`fesmsk simulate` or `fesmsk optimise`: the computed "
                                           "motion with every muscle path coloured by its "
                                           "activation (grey-blue 0 -> red = the run's largest).")
-    v.add_argument("dir", help="folder written by `fesmsk model build`, `simulate` or `optimise`")
+    v.add_argument("dir", type=input_path, help="folder written by `fesmsk model build`, `simulate` or `optimise`")
     v.add_argument("--html", help="write a self-contained HTML snapshot to this file and exit")
     v.add_argument("--animate", action="store_true",
                    help="one crank revolution (cycle) or rowing stroke")

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from fesmsk._commands._args import input_path
+
 MODELS = ("ding2003", "ding2007", "ding2003-fatigue", "ding2007-fatigue", "riener")
 
 _EPILOG = """examples:
@@ -31,9 +33,9 @@ def register(subparsers) -> None:
     s.add_argument("--frequency-hz", type=float, required=True)
     pw = s.add_mutually_exclusive_group()
     pw.add_argument("--pulse-width-us", type=float, help="constant pulse width (µs)")
-    pw.add_argument("--pulse-width-file", help="CSV time_s,pulse_width_us (piecewise constant)")
+    pw.add_argument("--pulse-width-file", type=input_path, help="CSV time_s,pulse_width_us (piecewise constant)")
     s.add_argument("--duration-s", type=float, required=True)
-    s.add_argument("--params", help="parameter YAML (default: the model's file in models/muscles)")
+    s.add_argument("--params", type=input_path, help="parameter YAML (default: the model's file in models/muscles)")
     s.add_argument("--muscle", default="vasti", choices=("vasti", "rectus_femoris"),
                    help="riener: which Abdulla 2021 Table 1 column (default vasti)")
     s.add_argument("--sample-s", type=float, default=1e-3, help="output time step (default 1 ms)")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from fesmsk._commands._args import number
+from fesmsk._commands._args import number, input_path
 
 _EPILOG = """examples:
   fesmsk seat-study --subjects models/subjects/jafari2022.yaml --out results/seat_study
@@ -27,16 +27,16 @@ def register(subparsers) -> None:
                     "rms.csv, refined.csv and one PNG per subject.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     src = p.add_argument_group("subjects (a file, or one person)")
-    src.add_argument("--config", help="YAML study config (keys of fesmsk.design.seat.config); "
+    src.add_argument("--config", type=input_path, help="YAML study config (keys of fesmsk.design.seat.config); "
                                       "flags given here override it")
-    src.add_argument("--subjects", help="subject file, e.g. models/subjects/jafari2022.yaml")
+    src.add_argument("--subjects", type=input_path, help="subject file, e.g. models/subjects/jafari2022.yaml")
     src.add_argument("--subject-names", nargs="+", help="run only these subjects of the file")
     src.add_argument("--height-m", type=number(0.5, 2.5, "m"))
     src.add_argument("--mass-kg", type=number(10.0, 400.0, "kg"))
     src.add_argument("--sex", choices=("male", "female"))
     src.add_argument("--age-years", type=number(0.0, 120.0, "years"),
                      help="picks the Anderson/Jafari age group of the default muscle parameters")
-    src.add_argument("--params", dest="params_file",
+    src.add_argument("--params", dest="params_file", type=input_path,
                      help="muscle parameter YAML, or an identification params.json (its subject "
                           "gives height, mass, sex and segment lengths not given here)")
     src.add_argument("--thigh-cm", type=number(5.0, 100.0, "cm"), help="measured hip-knee length")

@@ -436,8 +436,16 @@ def write_subject(path: str | Path, meta: SubjectMeta, trials) -> Path:
     return path
 
 
+def _fesmsk_own_file(p: Path) -> bool:
+    """A file fesmsk writes beside results (output manifest, stale marker, lock, summary)."""
+    from fesmsk.io.outset import MANIFEST_NAME, STALE_NAME  # noqa: PLC0415
+    return p.is_file() and (p.name in (MANIFEST_NAME, STALE_NAME, "summary.csv")
+                            or p.name.endswith(".fesmsk-lock"))
+
+
 def find_subjects(paths) -> list[Path]:
-    """Subject folders among ``paths``: each is a subject folder or a folder of them (sorted)."""
+    """Subject folders among ``paths``: each is a subject folder or a folder of them (sorted).
+    fesmsk's own files among ``paths`` (``DATA/*`` expands to the manifest too) are skipped."""
     out: list[Path] = []
     for p in map(Path, paths):
         if (p / "subject.json").is_file():
@@ -448,11 +456,16 @@ def find_subjects(paths) -> list[Path]:
                 raise InputError("data folder", str(p), "contains no subject folder "
                                  "(no subject.json in it or its sub-folders)")
             out.extend(subs)
+        elif p.exists() and _fesmsk_own_file(p):
+            continue            # DATA/* matched the folder's own manifest, stale marker, lock
         elif p.exists():
             raise InputError("data folder", str(p), "is a file, not a subject folder (one "
                              "holding subject.json) or a folder of them")
         else:
             raise InputError("data folder", str(p), "does not exist")
+    if not out:
+        raise InputError("data folder", [str(p) for p in paths], "names no subject folder "
+                         "(only fesmsk's own files)")
     return out
 
 

@@ -42,6 +42,61 @@ STALE_NAME = "STALE.json"
 MANIFEST_FORMAT = "fesmsk-output"
 
 _OPEN: list["OutputSet"] = []
+#: input files and folders of the running command (:func:`declare_inputs`); no output may be,
+#: lie inside or contain one of them
+_INPUTS: list[Path] = []
+
+
+def declare_inputs(*paths) -> None:
+    """Record input paths of the running command (``fesmsk.cli`` clears them per command)."""
+    for p in paths:
+        if p is not None and str(p).strip() != "":
+            _INPUTS.append(Path(os.path.abspath(p)))
+
+
+def clear_inputs() -> None:
+    _INPUTS.clear()
+
+
+def _real(p: Path) -> Path:
+    return Path(os.path.realpath(os.path.abspath(p)))
+
+
+def _inside(a: Path, b: Path) -> bool:
+    """``a`` is ``b`` or lies inside it (both resolved)."""
+    return a == b or b in a.parents
+
+
+def check_against_inputs(path, field: str, inputs=(), *, is_file: bool = False) -> None:
+    """One rule for every command: an output is not an input, does not lie inside an input
+    folder (a file may, if it replaces nothing the folder holds as data, e.g. ``view.html``
+    beside a result) and does not contain an input (its replacement would delete it)."""
+    out = _real(Path(path))
+    for inp in [*map(Path, inputs), *_INPUTS]:
+        src = _real(inp)
+        if src == out:
+            raise InputError(field, str(path), f"is the input {inp}: writing there would "
+                             "replace it; choose a new folder outside the inputs")
+        if _inside(src, out):
+            raise InputError(field, str(path), f"contains the input {inp}: writing there would "
+                             "replace the input; choose a folder outside it")
+        if _inside(out, src) and out != src and src.is_dir():
+            if not is_file:
+                raise InputError(field, str(path), f"lies inside the input folder {inp}; "
+                                 "choose a folder outside it")
+            if out.exists():
+                listed = (read_manifest(src) or {}).get("files", {})
+                rel = str(out.relative_to(src))
+                if rel in listed or not (src / MANIFEST_NAME).is_file():
+                    raise InputError(field, str(path), f"would overwrite {rel} of the input "
+                                     f"folder {inp}; choose another file")
+
+
+def _refuse_system_folder(p: Path, field: str) -> None:
+    r = _real(p)
+    if r == Path(r.anchor) or r == _real(Path.home()):
+        raise InputError(field, str(p), "is the file-system root or the home folder; choose a "
+                         "sub-folder")
 
 
 def _nearest_existing(path: Path) -> Path:
@@ -69,11 +124,13 @@ def check_parent(path: Path, field: str) -> None:
         raise InputError(field, str(path), f"cannot be written: {anc} is read-only")
 
 
-def check_output_file(path, field: str = "--out") -> Path:
-    """A single output file: a non-empty path that is not a folder, in a writable folder."""
+def check_output_file(path, field: str = "--out", inputs=()) -> Path:
+    """A single output file: a non-empty path that is not a folder, in a writable folder, not
+    an input (:func:`check_against_inputs`)."""
     if path is None or str(path).strip() == "":
         raise InputError(field, path, "must name a file (an empty path is not an output)")
     p = Path(path)
+    check_against_inputs(p, field, inputs, is_file=True)
     if p.is_dir():
         raise InputError(field, str(p), "is a folder; give a file name")
     if p.exists() and not _writable(p):
@@ -82,12 +139,16 @@ def check_output_file(path, field: str = "--out") -> Path:
     return p
 
 
-def check_output_folder(path, field: str = "--out", require_manifest: bool = True) -> Path:
-    """An output folder: new, empty, or an earlier fesmsk result (``require_manifest``)."""
+def check_output_folder(path, field: str = "--out", require_manifest: bool = True,
+                        inputs=()) -> Path:
+    """An output folder: new, empty, or an earlier fesmsk result (``require_manifest``); never
+    the root or home folder, an input, inside one or holding one."""
     if path is None or str(path).strip() == "":
         raise InputError(field, path, "must name a folder (an empty path would write into the "
                          "working directory)")
     p = Path(path)
+    _refuse_system_folder(p, field)
+    check_against_inputs(p, field, inputs)
     if p.exists() and not p.is_dir():
         raise InputError(field, str(p), "exists and is not a folder")
     if p.is_dir():
@@ -100,6 +161,24 @@ def check_output_folder(path, field: str = "--out", require_manifest: bool = Tru
         if p.resolve() == Path.cwd().resolve() or p.resolve() == Path.home().resolve():
             raise InputError(field, str(p), "is the working or home folder; choose a sub-folder")
     check_parent(p, field)
+    return p
+
+
+def check_batch_folder(path, command: str, field: str = "--out", inputs=(),
+                       own_files=("summary.csv",)) -> Path:
+    """The output folder of a batch command (``identify``): new, empty, or holding only what
+    that command writes there (``own_files``, sub-folders that are ``command``'s output sets,
+    hidden lock and temporary files). Anything else (a data folder, ``/``) is refused before
+    any file is created, so no sub-folder replacement can delete a user's files."""
+    p = check_output_folder(path, field, require_manifest=False, inputs=inputs)
+    if p.is_dir():
+        for e in p.iterdir():
+            if e.name.startswith(".") or e.name in (STALE_NAME, *own_files):
+                continue
+            m = read_manifest(e) if e.is_dir() else None
+            if m is None or m.get("command") != command:
+                raise InputError(field, str(p), f"holds {e.name}, which is not a `fesmsk "
+                                 f"{command}` result; choose a new or empty folder")
     return p
 
 
@@ -165,8 +244,8 @@ class OutputSet:
     """One command's output folder, written as a unit (see the module docstring)."""
 
     def __init__(self, path, command: str, *, field: str = "--out", lock: bool = True,
-                 require_manifest: bool = True, argv=None):
-        self.path = check_output_folder(path, field, require_manifest)
+                 require_manifest: bool = True, argv=None, inputs=()):
+        self.path = check_output_folder(path, field, require_manifest, inputs)
         self.command = command
         self.field = field
         self.argv = list(sys.argv[1:] if argv is None else argv)

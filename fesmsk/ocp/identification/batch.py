@@ -43,12 +43,19 @@ def _load_json(path: Path):
         return None
 
 
+def _subject_set(dest: Path, src: Path | None = None):
+    """``OUT/<subject>/`` as an output set: new, empty or an earlier identify result (a folder
+    of other files is refused, never replaced), and not the subject's data folder."""
+    from fesmsk.io.outset import OutputSet  # noqa: PLC0415
+    return OutputSet(dest, "identify", lock=False, inputs=[src] if src is not None else ()
+                     ).begin()
+
+
 def _failure_set(dest: Path, exc: BaseException, msg: str, tb: str | None, outs=None) -> None:
     """Replace ``dest`` by a set holding only ``error.json`` (no params.json: a failed re-run
     must not leave the parameters of other data or options looking valid)."""
-    from fesmsk.io.outset import OutputSet  # noqa: PLC0415
     if outs is None:
-        outs = OutputSet(dest, "identify", lock=False, require_manifest=False).begin()
+        outs = _subject_set(dest)
     for p in outs.tmp.iterdir():
         p.unlink()
     write_json(outs.tmp / "error.json", {
@@ -64,7 +71,6 @@ def identify_one(subject_dir: str, out_dir: str, force: bool = False, plot: bool
     ``config``: keyword overrides of :class:`~.steps.IdentificationConfig` (plain values, so
     the task pickles to any worker).
     """
-    from fesmsk.io.outset import OutputSet  # noqa: PLC0415
     from fesmsk.ocp.identification import report  # noqa: PLC0415
     from fesmsk.ocp.identification.provenance import is_current, provenance  # noqa: PLC0415
 
@@ -82,7 +88,7 @@ def identify_one(subject_dir: str, out_dir: str, force: bool = False, plot: bool
         params = is_current(dest, prov["key_sha256"])
         if params is not None:
             return report.summary_row(name, params, run="skipped (unchanged)")
-    outs = OutputSet(dest, "identify", lock=False, require_manifest=False).begin()
+    outs = _subject_set(dest, src)
     try:
         from fesmsk.io.isometric import load_subject  # noqa: PLC0415
         from fesmsk.ocp.identification.quality import assess_subject  # noqa: PLC0415
@@ -209,7 +215,7 @@ def run_batch(data_dirs, out_dir, workers: int | None = None, scheduler: str | N
     ``tls``: {"ca", "cert", "key"} files for a ``tls://`` scheduler.
     """
     from fesmsk.io.lock import FolderLock  # noqa: PLC0415
-    from fesmsk.io.outset import check_output_folder  # noqa: PLC0415
+    from fesmsk.io.outset import check_batch_folder  # noqa: PLC0415
     from fesmsk.ocp.identification.executors import check_scheduler  # noqa: PLC0415
 
     if workers is not None and scheduler is not None:
@@ -230,7 +236,7 @@ def run_batch(data_dirs, out_dir, workers: int | None = None, scheduler: str | N
     if dup:
         raise InputError("subject folders", sorted(dup), "must have distinct names (each gets "
                          "OUT/<name>/)")
-    out_dir = check_output_folder(out_dir, "--out", require_manifest=False)
+    out_dir = check_batch_folder(out_dir, "identify", "--out", inputs=list(data_dirs) + dirs)
     lock = FolderLock(out_dir, "identify").acquire()   # before anything is created
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
