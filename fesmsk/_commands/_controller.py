@@ -142,92 +142,9 @@ def program_from_args(args, plant, profile, disturbances: dict, tuned: dict | No
     """The :class:`~fesmsk.control.stimulation.ClosedLoop` of the flags on ``plant``;
     ``tuned``: parameters overriding the flags (a best.yaml of ``fesmsk tune``; default: the
     file of ``--gains``)."""
-    from fesmsk.control.build import (closed_loop, make_law, plant_channels,  # noqa: PLC0415
-                                      ramos2017_preset, rothe_windows, rothe_zero_of,
-                                      schedule_from_degrees)
-    from fesmsk.control.sensors import IdealSensor, NoisySensor, RotheEncoder  # noqa: PLC0415
-    from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
-    from fesmsk.errors import check_range  # noqa: PLC0415
-
-    if tuned is None:
-        tuned = load_gains(args.gains) if args.gains is not None else {}
-    kind = tuned.get("controller", args.controller)
-    slow = args.sensor == "rothe" or kind == "rst"
-    ts = check_range("--ts-s", args.ts_s if args.ts_s is not None else (0.1 if slow else 0.02),
-                     1e-3, 1.0, "s")
-    stim = Stimulator(args.max_pulse_width_us, args.us_per_percent, args.frequency_hz)
-    sensor = (RotheEncoder(rothe_zero_of(plant), ts_s=ts) if args.sensor == "rothe"
-              else IdealSensor(ts, args.filter_s))
-    if "noise" in disturbances:
-        sensor = NoisySensor(sensor, disturbances["noise"], seed=args.seed)
-    chans = tuple(c for c in channel_set(args.channels) if c in plant_channels(plant))
-    if not chans:
-        raise InputError("--channels", args.channels,
-                         f"a set with channels of the plant ({', '.join(plant_channels(plant))})")
-    if args.controller_preset is not None:
-        if getattr(args, "hill_climb", None) is not None:
-            raise InputError("--hill-climb", args.hill_climb, "not with --controller-preset "
-                             "(give the controller by --controller/--gains)")
-        return ramos2017_preset(args.controller_preset, plant, profile, ts_s=ts,
-                                delay_s=args.delay_s, sensor=sensor, stimulator=stim)
-    par = {k: v for k, v in (("kp", args.kp), ("ki", args.ki), ("kd", args.kd),
-                             ("a_c1_rad_s", args.a_c1)) if v is not None}
-    par = {**par, **{k: tuned[k] for k in ("kp", "ki", "kd", "a_c1_rad_s", "g_e", "g_de",
-                                           "incremental", "output_gain", "fsc_phase", "c2_start")
-                     if k in tuned}}
-    if kind == "pid":
-        par.setdefault("kd", 0.07)
-    braking = float(tuned["braking_gain"]) if "braking_gain" in tuned else (
-        args.braking_gain if args.braking_gain is not None else 0.59)
-    check_range("--braking-gain", braking, 0.0, 1.0)
-    if kind == "rst":
-        from fesmsk.studies.rst_design import rst_law_for_plant  # noqa: PLC0415
-        law = rst_law_for_plant(plant, ts_s=ts, **{k: float(tuned[k]) for k in
-                                                    ("damping", "rise_time_s") if k in tuned})
-    else:
-        law = make_law(kind, ts, intensity=float(tuned.get("intensity", args.intensity)),
-                       braking=braking > 0,
-                       anti_windup=args.anti_windup,
-                       source="fesmsk tune" if tuned else "user/Ramos 2017 defaults", **par)
-    if "windows_deg" in tuned:
-        sched = schedule_from_degrees(tuned["windows_deg"], args.delay_s,
-                                      str(tuned.get("source", "fesmsk tune")), channels=chans)
-    else:
-        sched = rothe_windows(plant, args.delay_s, chans)
-    return closed_loop(plant, law, sched, profile, braking_gain=braking,
-                       braking_channels=tuned.get("braking_channels"), sensor=sensor,
-                       stimulator=stim, supervisor=hill_climber(args, kind, chans))
-
-
-def hill_climber(args, kind: str, channels: tuple):
-    """The :class:`~fesmsk.control.hill_climbing.HillClimbingWindow` of ``--hill-climb``
-    (None without it)."""
-    spec = getattr(args, "hill_climb", None)
-    if spec is None:
-        return None
-    import math  # noqa: PLC0415
-
-    from fesmsk.control.hill_climbing import HillClimbingWindow  # noqa: PLC0415
-    from fesmsk.errors import check_range  # noqa: PLC0415
-    ch, _, edge = str(spec).partition(":")
-    if ch not in channels:
-        raise InputError("--hill-climb", spec, f"CHANNEL[:on|off] with CHANNEL one of "
-                         f"{', '.join(channels)}")
-    if edge not in ("", "on", "off"):
-        raise InputError("--hill-climb", spec, "CHANNEL[:on|off]")
-    step = check_range("--hill-climb-step-deg", args.hill_climb_step_deg, 0.01, 45.0, "deg")
-    # evaluation period 4 s, the first 2 s after a move discarded as the crank-flywheel
-    # response settles (Rothe's App. C routine compares means over 2 s of velocity; a
-    # one-revolution period without settling follows the inertial transient of the last
-    # move and walks the edge the wrong way, docs/control.md)
-    n = max(2, int(round(HILL_CLIMB_PERIOD_S / args_ts(args, kind))))
-    return HillClimbingWindow(ch, math.radians(step), edge=edge or "on", period_samples=n,
-                              settle_samples=n // 2,
-                              objective="cadence" if kind == "open" else "intensity")
-
-
-#: evaluation period of ``--hill-climb`` (s); its first half settles
-HILL_CLIMB_PERIOD_S = 4.0
+    from fesmsk._commands._specs import controller_spec  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import build_program  # noqa: PLC0415
+    return build_program(controller_spec(args, tuned), plant, profile, disturbances)
 
 
 def args_ts(args, kind: str) -> float:

@@ -80,32 +80,6 @@ def _subject(args):
 
 def plant_from_args(args, muscles):
     """(plant, summary dict) of the flags; ``muscles`` are the nominal Hill muscles."""
-    from fesmsk.anthropometry import segment_table  # noqa: PLC0415
-    from fesmsk.ergometers.drivetrain import Tricycle  # noqa: PLC0415
-    from fesmsk.ergometers.seats import default_cycle_geometry  # noqa: PLC0415
-    from fesmsk.plants import (compile_plant, identified_cycling_spec,  # noqa: PLC0415
-                               nominal_cycling_spec)
-
-    subject, ident, _ = _subject(args)
-    table = segment_table(subject)
-    geometry = default_cycle_geometry(
-        table, args.preset, seat_x_m=args.seat_x_m, seat_y_m=args.seat_y_m,
-        crank_length_m=args.crank_length_m, trunk_rad=args.trunk_rad,
-        coulomb_Nm=args.coulomb_nm, viscous_Nms_per_rad=args.viscous_nms_per_rad,
-        flywheel=False if args.no_flywheel else None,
-        vehicle={"none": None, "trainer": Tricycle(rolling_coefficient=0.0,
-                                                    source="smart trainer (road inertia)"),
-                 "road": Tricycle()}[args.vehicle])
-    extra = {"passive": args.passive}
-    if args.fes_strength is not None:
-        extra["fes_strength"] = args.fes_strength
-    if ident is not None:
-        spec = identified_cycling_spec(ident, table=table, geometry=geometry, **extra)
-    else:
-        spec = nominal_cycling_spec(table, geometry, muscles=muscles, **extra)
-    plant = compile_plant(spec)          # InfeasibleError -> exit 2 (cli.py)
-    summ = {"height_m": subject.height_m, "mass_kg": subject.mass_kg, "sex": subject.sex,
-            "table": subject.table, "segment_lengths_m": dict(subject.segment_lengths_m),
-            "params": args.params, "muscles": list(plant.muscles),
-            "actuation": spec.actuation, "passive": spec.passive}
-    return plant, summ
+    from fesmsk._commands._specs import cycle_spec, subject_spec  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
+    return build_cycle_plant(subject_spec(args), cycle_spec(args), muscles)

@@ -24,7 +24,7 @@ from fesmsk.errors import InputError
 from fesmsk.muscles.activation.ding2007 import Ding2007Params
 from fesmsk.plants.spec import MuscleDrive
 
-__all__ = ["load_identification", "identified_muscles", "identified_subject", "GROUP_CHANNELS"]
+__all__ = ["load_identification", "check_identification", "identified_muscles", "identified_subject", "GROUP_CHANNELS"]
 
 RESULT_FORMAT = "fesmsk-identification"
 #: identified muscle group -> stimulation channel
@@ -44,14 +44,22 @@ def load_identification(path) -> dict:
         data = json.loads(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise InputError("--params", str(p), f"is not readable JSON ({exc})") from None
-    if not isinstance(data, Mapping) or data.get("format") != RESULT_FORMAT:
-        raise InputError(f"{p}:format", data.get("format") if isinstance(data, Mapping) else None,
-                         f"must be '{RESULT_FORMAT}' (the params.json of fesmsk identify)")
-    if not isinstance(data.get("muscles"), Mapping) or not data["muscles"]:
-        raise InputError(f"{p}:muscles", data.get("muscles"), "needs identified muscle groups")
+    check_identification(data, str(p))
     data = dict(data)
     data["_path"] = str(p)
     return data
+
+
+def check_identification(data, where: str = "params.json") -> None:
+    """The checks every reader of an identification result applies (InputError naming
+    ``where`` and the field): format, muscle groups."""
+    if not isinstance(data, Mapping) or data.get("format") != RESULT_FORMAT:
+        raise InputError(f"{where}:format", data.get("format") if isinstance(data, Mapping)
+                         else None, f"must be '{RESULT_FORMAT}' (the params.json of fesmsk "
+                                    "identify)")
+    if not isinstance(data.get("muscles"), Mapping) or not data["muscles"]:
+        raise InputError(f"{where}:muscles", data.get("muscles"), "needs identified muscle "
+                         "groups")
 
 
 def _num(rec, *keys, where):

@@ -1,0 +1,86 @@
+"""Flags -> run specs (:mod:`fesmsk.studies.specs`): the one place argv becomes data.
+
+Each function reads an argparse namespace and returns a spec; nothing else in fesmsk sees a
+namespace. A flag left at None takes the spec field's default.
+"""
+
+from __future__ import annotations
+
+from fesmsk.errors import InputError
+
+
+def _given(args, *names, rename: dict | None = None) -> dict:
+    rename = rename or {}
+    out = {}
+    for n in names:
+        v = getattr(args, n, None)
+        if v is not None:
+            out[rename.get(n, n)] = v
+    return out
+
+
+def subject_spec(args):
+    """:class:`SubjectSpec` of --height-m/--mass-kg/--sex/--table or --params."""
+    from fesmsk.studies.specs import IdentifiedSubject, SubjectSpec  # noqa: PLC0415
+    ident = None
+    params = getattr(args, "params", None)
+    if params is not None:
+        ident = IdentifiedSubject.from_file(params)
+    else:
+        missing = [f"--{n.replace('_', '-')}" for n in ("height_m", "mass_kg", "sex")
+                   if getattr(args, n, None) is None]
+        if missing:
+            raise InputError(", ".join(missing), None, "required without --params (give the "
+                             "subject, or an identification result)")
+    return SubjectSpec(identified=ident, **_given(args, "height_m", "mass_kg", "sex", "table"))
+
+
+def cycle_spec(args):
+    """:class:`CycleSpec` of the ergometer and model flags (``add_plant_args``)."""
+    from fesmsk.studies.specs import CycleSpec  # noqa: PLC0415
+    kw = _given(args, "preset", "seat_x_m", "seat_y_m", "crank_length_m", "trunk_rad",
+                "coulomb_nm", "viscous_nms_per_rad", "vehicle", "passive", "fes_strength",
+                rename={"coulomb_nm": "coulomb_Nm", "viscous_nms_per_rad": "viscous_Nms_per_rad"})
+    return CycleSpec(flywheel=not getattr(args, "no_flywheel", False), **kw)
+
+
+def controller_spec(args, tuned: dict | None = None):
+    """:class:`ControllerSpec` of the controller flags; ``tuned``: a best.yaml's mapping
+    (default: the file of ``--gains``, read here and embedded in the spec)."""
+    from fesmsk.studies.specs import ControllerSpec  # noqa: PLC0415
+    if tuned is None and getattr(args, "gains", None) is not None:
+        from fesmsk._commands._controller import load_gains  # noqa: PLC0415
+        tuned = load_gains(args.gains)
+    kw = _given(args, "controller", "controller_preset", "kp", "ki", "kd", "a_c1", "intensity",
+                "braking_gain", "anti_windup", "ts_s", "channels", "delay_s", "frequency_hz",
+                "max_pulse_width_us", "us_per_percent", "hill_climb", "hill_climb_step_deg",
+                "sensor", "filter_s", "seed",
+                rename={"controller": "law", "controller_preset": "preset",
+                        "a_c1": "a_c1_rad_s"})
+    return ControllerSpec(tuned=dict(tuned) if tuned else None, **kw)
+
+
+def reference_spec(args):
+    from fesmsk.studies.specs import ReferenceSpec  # noqa: PLC0415
+    return ReferenceSpec(**_given(args, "reference_profile", "cadence_rpm", "ramp_s",
+                                  rename={"reference_profile": "profile"}))
+
+
+def cycling_run(args, tuned: dict | None = None, muscles=None):
+    """:class:`CyclingRun` of ``fesmsk simulate``'s flags (``--fatigue`` = fatigue=ramos2017)."""
+    from fesmsk.studies.specs import CyclingRun  # noqa: PLC0415
+    dist = list(getattr(args, "disturbance", None) or [])
+    if getattr(args, "fatigue", False) and not any(str(d).startswith("fatigue") for d in dist):
+        dist.append("fatigue=ramos2017")
+    if getattr(args, "reference_profile", "constant") == "constant" and (
+            getattr(args, "cadence_rpm", None) is None or getattr(args, "duration_s", None)
+            is None):
+        raise InputError("--cadence-rpm/--duration-s", (getattr(args, "cadence_rpm", None),
+                                                        getattr(args, "duration_s", None)),
+                         "both needed with --reference-profile constant")
+    kw = _given(args, "duration_s", "initial_cadence_rpm", "max_step_s")
+    if muscles is not None:
+        kw["muscles"] = tuple(muscles)
+    return CyclingRun(subject=subject_spec(args), reference=reference_spec(args),
+                      ergometer=cycle_spec(args), controller=controller_spec(args, tuned),
+                      disturbances=tuple(dist), **kw)

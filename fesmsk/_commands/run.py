@@ -1,0 +1,46 @@
+"""``fesmsk run``: run a spec.json (the one every command writes beside its results)."""
+
+from __future__ import annotations
+
+import argparse
+
+from fesmsk._commands._args import input_path
+
+_EPILOG = """examples:
+  fesmsk run results/sim/spec.json --out results/sim_again      (reproduces results/sim)
+  edit one field of a copy (e.g. "controller": {"kp": 0.5, ...}) and run it: a variant
+Every fesmsk command writes the complete resolved spec of its study (every default filled in,
+with fesmsk's and CasADi's versions) as DIR/spec.json; `fesmsk run` computes it again and writes
+the same files into --out. Unknown keys, wrong types and values out of range are refused with
+one line naming the field (spec.controller.kp ...)."""
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("run", help="run a spec.json (reproduce or vary a result)",
+                              description="Run the study described by a spec.json file.",
+                              epilog=_EPILOG,
+                              formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("spec", metavar="SPEC_JSON", type=input_path,
+                   help="a spec.json written by a fesmsk command (or edited from one)")
+    p.add_argument("--out", required=True, help="output folder")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+
+
+def _reporters():
+    from fesmsk._commands.simulate import report_cycling
+    return {"cycling-run": ("simulate", report_cycling)}
+
+
+def _run(args) -> int:
+    from fesmsk.io.outset import OutputSet
+    from fesmsk.io.specs import kind_of, read_spec
+
+    spec = read_spec(args.spec)
+    command, report = _reporters()[kind_of(spec)]
+    outs = OutputSet(args.out, command).begin()
+    res = spec.run(progress=not args.no_progress)
+    res.write(outs.tmp)
+    out = outs.commit()
+    report(res, out)
+    return 0

@@ -1,0 +1,265 @@
+"""A :class:`~fesmsk.studies.specs.CyclingRun` built and run: plant, program, simulation, result.
+
+:func:`build_cycle_plant` turns a subject and a cycle spec into a compiled plant;
+:func:`build_program` a controller spec into the :class:`~fesmsk.control.ClosedLoop` on it;
+:func:`build_cycling_run` applies Ramos 2017's disturbances (sec. 4.3.2: ``load`` adds crank
+damping, ``fatigue`` a fatigue model, ``scale`` rescales the subject, ``noise`` the sensor);
+:func:`run_cycling` simulates and returns a :class:`CyclingResult`, whose ``write(dir)`` writes
+trajectory.csv, summary.json, motion.mot (OpenSim coordinates), activations.sto,
+simulation.png (fuzzy: fuzzy_surface.png) and spec.json. No argparse here: the command line
+(``fesmsk simulate``) only turns flags into the spec.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from fesmsk.errors import InputError, check_range
+
+#: evaluation period of the window hill-climber (s); its first half settles
+HILL_CLIMB_PERIOD_S = 4.0
+#: Ramos 2017 QHG-PI braking gain (Table 5.3), the default of ``ControllerSpec.braking_gain``
+DEFAULT_BRAKING_GAIN = 0.59
+#: Ramos 2017 QHG-PID derivative gain, the default of ``kd`` for the pid law
+DEFAULT_KD = 0.07
+
+
+def controller_ts(ctrl) -> float:
+    """The controller sample time: ``ts_s``, else 0.1 s with Rothe's sensor or RST (Rothe
+    2001), else 0.02 s (Ramos 2017)."""
+    if ctrl.ts_s is not None:
+        return float(ctrl.ts_s)
+    return 0.1 if (ctrl.sensor == "rothe" or ctrl.kind == "rst") else 0.02
+
+
+def build_cycle_plant(subject, cycle, muscles):
+    """(plant, subject summary) of a :class:`SubjectSpec` and :class:`CycleSpec`; ``muscles``
+    are the nominal Hill muscles (an identified subject brings its own)."""
+    from fesmsk.anthropometry import segment_table  # noqa: PLC0415
+    from fesmsk.ergometers.drivetrain import Tricycle  # noqa: PLC0415
+    from fesmsk.ergometers.seats import default_cycle_geometry  # noqa: PLC0415
+    from fesmsk.plants import (compile_plant, identified_cycling_spec,  # noqa: PLC0415
+                               nominal_cycling_spec)
+
+    person, ident = subject.resolve()
+    table = segment_table(person)
+    geometry = default_cycle_geometry(
+        table, cycle.preset, seat_x_m=cycle.seat_x_m, seat_y_m=cycle.seat_y_m,
+        crank_length_m=cycle.crank_length_m, trunk_rad=cycle.trunk_rad,
+        coulomb_Nm=cycle.coulomb_Nm, viscous_Nms_per_rad=cycle.viscous_Nms_per_rad,
+        flywheel=None if cycle.flywheel else False,
+        vehicle={"none": None, "trainer": Tricycle(rolling_coefficient=0.0,
+                                                    source="smart trainer (road inertia)"),
+                 "road": Tricycle()}[cycle.vehicle])
+    extra = {"passive": cycle.passive}
+    if cycle.fes_strength is not None:
+        extra["fes_strength"] = cycle.fes_strength
+    if ident is not None:
+        spec = identified_cycling_spec(ident, table=table, geometry=geometry, **extra)
+    else:
+        spec = nominal_cycling_spec(table, geometry, muscles=tuple(muscles), **extra)
+    plant = compile_plant(spec)          # InfeasibleError -> exit 2 (cli.py)
+    summ = {"height_m": person.height_m, "mass_kg": person.mass_kg, "sex": person.sex,
+            "table": person.table, "segment_lengths_m": dict(person.segment_lengths_m),
+            "params": subject.identified.source if subject.identified else None,
+            "muscles": list(plant.muscles), "actuation": spec.actuation,
+            "passive": spec.passive}
+    return plant, summ
+
+
+def hill_climber(ctrl, channels: tuple):
+    """The :class:`~fesmsk.control.hill_climbing.HillClimbingWindow` of ``ctrl.hill_climb``
+    (``CHANNEL[:on|off]``; None without it)."""
+    if ctrl.hill_climb is None:
+        return None
+    from fesmsk.control.hill_climbing import HillClimbingWindow  # noqa: PLC0415
+    ch, _, edge = str(ctrl.hill_climb).partition(":")
+    if ch not in channels:
+        raise InputError("hill_climb", ctrl.hill_climb, f"CHANNEL[:on|off] with CHANNEL one of "
+                         f"{', '.join(channels)}")
+    if edge not in ("", "on", "off"):
+        raise InputError("hill_climb", ctrl.hill_climb, "CHANNEL[:on|off]")
+    step = check_range("hill_climb_step_deg", ctrl.hill_climb_step_deg, 0.01, 45.0, "deg")
+    # evaluation period 4 s, the first 2 s after a move discarded as the crank-flywheel
+    # response settles (Rothe's App. C routine compares means over 2 s of velocity; a
+    # one-revolution period without settling follows the inertial transient of the last
+    # move and walks the edge the wrong way, docs/control.md)
+    n = max(2, int(round(HILL_CLIMB_PERIOD_S / controller_ts(ctrl))))
+    return HillClimbingWindow(ch, math.radians(step), edge=edge or "on", period_samples=n,
+                              settle_samples=n // 2,
+                              objective="cadence" if ctrl.kind == "open" else "intensity")
+
+
+def build_program(ctrl, plant, profile, disturbances: dict):
+    """The :class:`~fesmsk.control.stimulation.ClosedLoop` of a :class:`ControllerSpec` on
+    ``plant`` (its ``tuned`` gains and windows override the fields)."""
+    from fesmsk.control.build import (closed_loop, make_law, plant_channels,  # noqa: PLC0415
+                                      ramos2017_preset, rothe_windows, rothe_zero_of,
+                                      schedule_from_degrees)
+    from fesmsk.control.sensors import IdealSensor, NoisySensor, RotheEncoder  # noqa: PLC0415
+    from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
+
+    tuned = ctrl.tuned or {}
+    kind = ctrl.kind
+    ts = check_range("ts_s", controller_ts(ctrl), 1e-3, 1.0, "s")
+    stim = Stimulator(ctrl.max_pulse_width_us, ctrl.us_per_percent, ctrl.frequency_hz)
+    sensor = (RotheEncoder(rothe_zero_of(plant), ts_s=ts) if ctrl.sensor == "rothe"
+              else IdealSensor(ts, ctrl.filter_s))
+    if "noise" in disturbances:
+        sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
+    chans = tuple(c for c in channel_set(ctrl.channels) if c in plant_channels(plant))
+    if not chans:
+        raise InputError("channels", ctrl.channels,
+                         f"a set with channels of the plant ({', '.join(plant_channels(plant))})")
+    if ctrl.preset is not None:
+        if ctrl.hill_climb is not None:
+            raise InputError("hill_climb", ctrl.hill_climb, "not with a controller preset "
+                             "(give the controller by its law or tuned gains)")
+        return ramos2017_preset(ctrl.preset, plant, profile, ts_s=ts, delay_s=ctrl.delay_s,
+                                sensor=sensor, stimulator=stim)
+    par = {k: v for k, v in (("kp", ctrl.kp), ("ki", ctrl.ki), ("kd", ctrl.kd),
+                             ("a_c1_rad_s", ctrl.a_c1_rad_s)) if v is not None}
+    par = {**par, **{k: tuned[k] for k in ("kp", "ki", "kd", "a_c1_rad_s", "g_e", "g_de",
+                                           "incremental", "output_gain", "fsc_phase", "c2_start")
+                     if k in tuned}}
+    if kind == "pid":
+        par.setdefault("kd", DEFAULT_KD)
+    braking = float(tuned["braking_gain"]) if "braking_gain" in tuned else (
+        ctrl.braking_gain if ctrl.braking_gain is not None else DEFAULT_BRAKING_GAIN)
+    check_range("braking_gain", braking, 0.0, 1.0)
+    if kind == "rst":
+        from fesmsk.studies.rst_design import rst_law_for_plant  # noqa: PLC0415
+        law = rst_law_for_plant(plant, ts_s=ts, **{k: float(tuned[k]) for k in
+                                                    ("damping", "rise_time_s") if k in tuned})
+    else:
+        law = make_law(kind, ts, intensity=float(tuned.get("intensity", ctrl.intensity)),
+                       braking=braking > 0, anti_windup=ctrl.anti_windup,
+                       source="fesmsk tune" if tuned else "user/Ramos 2017 defaults", **par)
+    if "windows_deg" in tuned:
+        sched = schedule_from_degrees(tuned["windows_deg"], ctrl.delay_s,
+                                      str(tuned.get("source", "fesmsk tune")), channels=chans)
+    else:
+        sched = rothe_windows(plant, ctrl.delay_s, chans)
+    return closed_loop(plant, law, sched, profile, braking_gain=braking,
+                       braking_channels=tuned.get("braking_channels"), sensor=sensor,
+                       stimulator=stim, supervisor=hill_climber(ctrl, chans))
+
+
+def build_cycling_run(run):
+    """(plant, subject summary, program, options, disturbances) of a :class:`CyclingRun`."""
+    from fesmsk.muscles.activation.fatigue import fatigue_model  # noqa: PLC0415
+    from fesmsk.plants import compile_plant  # noqa: PLC0415
+    from fesmsk.sim import SimulationOptions  # noqa: PLC0415
+    from fesmsk.studies.specs import check_disturbances  # noqa: PLC0415
+    from fesmsk.units import RPM_TO_RAD_S  # noqa: PLC0415
+
+    dist = check_disturbances(run.disturbances)
+    profile = run.reference.build(run.duration_s)
+    duration = run.duration_s if run.duration_s is not None else profile.duration_s
+    check_range("duration_s", duration, 1e-3, 3600.0, "s")
+    subject = run.subject
+    if "scale" in dist:
+        subject = dataclasses.replace(subject, height_m=dist["scale"])
+    plant, subj = build_cycle_plant(subject, run.ergometer, run.muscles)
+    spec = plant.spec
+    if dist.get("load"):                   # Ramos 2017 sec. 4.3.2: extra crank damping
+        g = spec.geometry
+        load = dataclasses.replace(g.load, viscous_Nms_per_rad=g.load.viscous_Nms_per_rad
+                                   + dist["load"],
+                                   source=f"{g.load.source} + {dist['load']:g} N m s/rad "
+                                          "damping (Ramos 2017 load disturbance)")
+        spec = dataclasses.replace(spec, geometry=dataclasses.replace(g, load=load))
+    if "fatigue" in dist:
+        spec = dataclasses.replace(spec, fatigue=fatigue_model(dist["fatigue"]))
+    if spec is not plant.spec:
+        plant = compile_plant(spec)
+    program = build_program(run.controller, plant, profile, dist)
+    w0 = (profile(0.0) if run.initial_cadence_rpm is None
+          else run.initial_cadence_rpm * RPM_TO_RAD_S)
+    opts = SimulationOptions(duration_s=duration, frequency_hz=run.controller.frequency_hz,
+                             initial_cadence_rad_s=w0, reference_rad_s=profile(0.0),
+                             max_step_s=run.max_step_s)
+    return plant, subj, program, opts, dist
+
+
+def geometry_summary(plant) -> dict:
+    """The seat, load and inertias of a cycle plant, JSON-ready (also read by fesmsk view)."""
+    g = plant.spec.geometry
+    return {"seat_x_m": g.seat_x_m, "seat_y_m": g.seat_y_m, "crank_length_m": g.crank_length_m,
+            "trunk_rad": g.trunk_rad, "name": g.name, "source": g.source,
+            "coulomb_Nm": g.load.coulomb_Nm, "viscous_Nms_per_rad": g.load.viscous_Nms_per_rad,
+            "flywheel_reflected_inertia_kgm2":
+                g.flywheel.reflected_inertia_kgm2 if g.flywheel else 0.0,
+            "vehicle_reflected_inertia_kgm2":
+                g.vehicle.reflected_inertia_kgm2(plant.spec.table.total_mass_kg) if g.vehicle
+                else 0.0}
+
+
+@dataclass
+class CyclingResult:
+    """A simulated :class:`CyclingRun`: the (resolved) spec, plant, program and trajectory."""
+
+    spec: object
+    plant: object
+    program: object
+    trajectory: object
+    subject: dict
+    disturbances: dict
+
+    @property
+    def metrics(self) -> dict:
+        return self.trajectory.metrics
+
+    def summary(self) -> dict:
+        d = self.program.describe()
+        c = self.spec.controller
+        return {"subject": self.subject, "geometry": geometry_summary(self.plant),
+                "controller": d["controller"], "sensor": d["sensor"],
+                "stimulator": d["stimulator"], "reference": d["reference"],
+                "disturbances": self.disturbances,
+                "stimulation": {"frequency_hz": c.frequency_hz,
+                                "max_pulse_width_us": c.max_pulse_width_us,
+                                "fes_strength": self.plant.spec.fes_strength,
+                                "delay_s": c.delay_s,
+                                "windows_deg": d["controller"]["windows_deg"],
+                                "fatigue": self.disturbances.get("fatigue")},
+                "metrics": self.trajectory.metrics}
+
+    def write(self, out) -> Path:
+        """Write the result's files into folder ``out`` (an output set's temporary folder)."""
+        import numpy as np  # noqa: PLC0415
+
+        from fesmsk.io.atomic import write_csv, write_json  # noqa: PLC0415
+        from fesmsk.io.opensim import muscle_paths, write_mot, write_sto  # noqa: PLC0415
+        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
+        from fesmsk.viz.cycling_plots import plot_simulation  # noqa: PLC0415
+
+        out = Path(out)
+        traj, plant = self.trajectory, self.plant
+        write_csv(out / "trajectory.csv", columns=traj.columns())
+        angles = traj.joint_angles_rad
+        write_mot(out / "motion.mot", traj.t_s, {"crank": traj.crank_rad, **angles},
+                  angular=["crank", *angles], name="fesmsk_simulate")
+        write_sto(out / "activations.sto", traj.t_s,
+                  dict(zip(muscle_paths(plant.muscles, "/activation"),
+                           np.asarray(traj.outputs["activation"]).T)),
+                  name="fesmsk_simulate_activations")
+        write_json(out / "summary.json", self.summary())
+        plot_simulation(traj, self.program.controller.layer.schedule, out / "simulation.png")
+        if getattr(self.program.controller.law, "name", "") == "fuzzy":
+            from fesmsk.control.fuzzy import plot_surface  # noqa: PLC0415
+            plot_surface(self.program.controller.law, out / "fuzzy_surface.png")
+        write_spec(out / SPEC_FILE, self.spec)
+        return out
+
+
+def run_cycling(run, progress: bool = False) -> CyclingResult:
+    """Simulate a :class:`CyclingRun` (resolved: its duration filled in)."""
+    from fesmsk.sim import simulate  # noqa: PLC0415
+    run = run.resolved()
+    plant, subj, program, opts, dist = build_cycling_run(run)
+    traj = simulate(plant, program, opts, progress=progress)
+    return CyclingResult(run, plant, program, traj, subj, dist)

@@ -1,0 +1,295 @@
+"""Run specs: every study as frozen, versioned, JSON-serialisable data (docs/architecture.md).
+
+A spec describes a study completely; ``spec.run()`` computes it in this process and returns a
+result whose ``write(dir)`` writes the tables, figures and ``spec.json``; the codec is
+:mod:`fesmsk.io.specs`. A variant is ``dataclasses.replace(spec, field=value)`` (a GA candidate,
+an uncertainty draw, a population member) or an edited field of a spec.json run by
+``fesmsk run``. Each default lives here, once, on its field; the command line fills only the
+fields the user gave.
+
+The building blocks:
+
+* :class:`SubjectSpec` - anthropometry (height, mass, sex, table) or an
+  :class:`IdentifiedSubject` (the params.json of ``fesmsk identify``, embedded, so a spec does
+  not depend on a file that may change);
+* :class:`CycleSpec` - the cycle ergometer and plant model (preset or Rothe's standard seat,
+  seat/load overrides, flywheel, vehicle, passive joints, FES strength);
+* :class:`ControllerSpec` - the closed-loop law, gains, windows, channels, sensor, stimulator;
+* :class:`ReferenceSpec` - the cadence reference profile.
+
+Top-level specs (registered with :func:`fesmsk.io.specs.spec_type`): :class:`CyclingRun`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from fesmsk.errors import InputError, check_range
+from fesmsk.io.specs import spec_type
+
+__all__ = ["SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
+           "CyclingRun", "CONTROLLER_LAWS", "DISTURBANCE_KINDS"]
+
+CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
+#: disturbance kind -> default value (Ramos 2017 sec. 4.3)
+DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70}
+
+
+def _opt_range(name, value, lo, hi, unit=""):
+    if value is not None:
+        check_range(name, value, lo, hi, unit)
+
+
+@dataclass(frozen=True)
+class IdentifiedSubject:
+    """An identification result (``params.json`` of ``fesmsk identify``), embedded.
+
+    ``document`` is the file's JSON content (format ``fesmsk-identification``); it is checked
+    on construction by :func:`fesmsk.plants.identified.check_identification`. ``source`` is the
+    path it was read from (information only: the spec does not read it again)."""
+
+    document: dict[str, Any]
+    source: str = ""
+
+    def __post_init__(self):
+        from fesmsk.plants.identified import check_identification  # noqa: PLC0415
+        check_identification(self.document, self.source or "params.json")
+
+    @classmethod
+    def from_file(cls, path) -> "IdentifiedSubject":
+        from fesmsk.plants.identified import load_identification  # noqa: PLC0415
+        doc = dict(load_identification(path))
+        doc.pop("_path", None)
+        return cls(document=doc, source=str(path))
+
+    def as_mapping(self) -> dict:
+        """The document in the form the plant builders read (with ``_path``)."""
+        return {**self.document, "_path": self.source}
+
+    @property
+    def subject_id(self) -> str:
+        return str(self.document.get("subject_id", ""))
+
+
+@dataclass(frozen=True)
+class SubjectSpec:
+    """A person: anthropometry, or an identified subject whose own body is used for any of
+    height, mass and sex not given."""
+
+    height_m: float | None = None
+    mass_kg: float | None = None
+    sex: Literal["male", "female"] | None = None
+    table: Literal["winter", "deleva"] = "deleva"
+    identified: IdentifiedSubject | None = None
+
+    def __post_init__(self):
+        _opt_range("height_m", self.height_m, 1.0, 2.3, "m")
+        _opt_range("mass_kg", self.mass_kg, 20.0, 250.0, "kg")
+        if self.identified is None:
+            missing = [n for n in ("height_m", "mass_kg", "sex") if getattr(self, n) is None]
+            if missing:
+                raise InputError(", ".join(missing), None, "required without an identified "
+                                 "subject (give the subject, or an identification result)")
+
+    def resolve(self):
+        """(:class:`~fesmsk.anthropometry.Subject`, identification mapping or None)."""
+        from fesmsk.anthropometry import Subject  # noqa: PLC0415
+        if self.identified is None:
+            return Subject(height_m=self.height_m, mass_kg=self.mass_kg, sex=self.sex,
+                           table=self.table), None
+        from fesmsk.plants.identified import identified_subject  # noqa: PLC0415
+        ident = self.identified.as_mapping()
+        subj, _ = identified_subject(ident)
+        over = {k: v for k, v in (("height_m", self.height_m), ("mass_kg", self.mass_kg),
+                                  ("sex", self.sex)) if v is not None}
+        if over:
+            subj = Subject(**{"height_m": subj.height_m, "mass_kg": subj.mass_kg,
+                              "sex": subj.sex, "table": self.table, "name": subj.name,
+                              "segment_lengths_m": subj.segment_lengths_m, **over})
+        return subj, ident
+
+
+@dataclass(frozen=True)
+class CycleSpec:
+    """The cycle ergometer and the plant model (fesmsk.ergometers.seats.default_cycle_geometry:
+    a shipped ``preset`` or Rothe 2001's standard seat, then each given override)."""
+
+    preset: str | None = None
+    seat_x_m: float | None = None
+    seat_y_m: float | None = None
+    crank_length_m: float | None = None
+    trunk_rad: float | None = None
+    coulomb_Nm: float | None = None
+    viscous_Nms_per_rad: float | None = None
+    flywheel: bool = True
+    vehicle: Literal["none", "trainer", "road"] = "trainer"
+    passive: Literal["silder2007", "riener1999", "hill", "none"] = "silder2007"
+    fes_strength: float | None = None
+
+    def __post_init__(self):
+        from fesmsk._commands._args import SEAT_RANGES  # noqa: PLC0415  (one table of ranges)
+        for n, (lo, hi, unit) in SEAT_RANGES.items():
+            _opt_range(n, getattr(self, n), lo, hi, unit)
+        _opt_range("coulomb_Nm", self.coulomb_Nm, 0.0, 50.0, "N·m")
+        _opt_range("viscous_Nms_per_rad", self.viscous_Nms_per_rad, 0.0, 100.0, "N·m·s/rad")
+        if self.fes_strength is not None and not 0.0 < self.fes_strength <= 1.0:
+            raise InputError("fes_strength", self.fes_strength, "must be in (0, 1]")
+
+
+@dataclass(frozen=True)
+class ReferenceSpec:
+    """The cadence reference: constant (``cadence_rpm``), Ramos 2017's 30 s protocol or Rothe
+    2001's 80 s staircase; ``ramp_s`` between levels (Ramos eq. 4.1; 0 = steps)."""
+
+    profile: Literal["constant", "ramos2017", "rothe2001-staircase"] = "constant"
+    cadence_rpm: float | None = None
+    ramp_s: float = 0.0
+
+    def __post_init__(self):
+        _opt_range("cadence_rpm", self.cadence_rpm, 0.0, 200.0, "rpm")
+        check_range("ramp_s", self.ramp_s, 0.0, 60.0, "s")
+        if self.profile == "constant" and self.cadence_rpm is None:
+            raise InputError("reference.cadence_rpm", None, "needed with the constant profile")
+
+    def build(self, duration_s: float | None):
+        from fesmsk.control.profiles import reference_profile  # noqa: PLC0415
+        if self.profile == "constant" and duration_s is None:
+            raise InputError("duration_s", None, "needed with the constant reference profile")
+        return reference_profile(self.profile, self.cadence_rpm, duration_s, self.ramp_s)
+
+
+@dataclass(frozen=True)
+class ControllerSpec:
+    """A closed-loop cadence controller on stimulation windows (docs/control.md).
+
+    ``law`` with the Ramos 2017 QHG-PI gains by default (kp 0.35, ki 0.31; pid kd 0.07), or a
+    named ``preset`` (models/controllers: its law, gains, windows and braking; overrides
+    ``law``), or ``tuned`` (the content of a ``fesmsk tune`` best.yaml: gains and windows
+    replacing the fields). ``ts_s`` None: 0.1 s with Rothe's sensor or RST, else 0.02 s.
+    ``braking_gain`` None: 0.59 (QHG-PI). Windows: Rothe 2001's for ``delay_s``, left = right
+    + 180°. Stimulator: ``frequency_hz``, ``max_pulse_width_us``, ``us_per_percent``."""
+
+    law: Literal["open", "pi", "pid", "fuzzy", "oscillator", "rst"] = "pi"
+    preset: str | None = None
+    tuned: dict[str, Any] | None = None
+    kp: float | None = None
+    ki: float | None = None
+    kd: float | None = None
+    a_c1_rad_s: float | None = None
+    intensity: float = 0.6
+    braking_gain: float | None = None
+    anti_windup: Literal["clamp", "back-calculation"] = "clamp"
+    ts_s: float | None = None
+    channels: str = "QHG"
+    delay_s: float = 0.2
+    frequency_hz: float = 35.0
+    max_pulse_width_us: float = 500.0
+    us_per_percent: float = 5.0
+    hill_climb: str | None = None
+    hill_climb_step_deg: float = 2.0
+    sensor: Literal["ideal", "rothe"] = "ideal"
+    filter_s: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self):
+        for n in ("kp", "ki", "kd"):
+            _opt_range(n, getattr(self, n), 0.0, 100.0)
+        _opt_range("a_c1_rad_s", self.a_c1_rad_s, 0.0, 100.0, "rad/s")
+        check_range("intensity", self.intensity, 0.0, 1.0)
+        _opt_range("braking_gain", self.braking_gain, 0.0, 10.0)
+        _opt_range("ts_s", self.ts_s, 1e-3, 1.0, "s")
+        check_range("delay_s", self.delay_s, 0.0, 1.0, "s")
+        check_range("frequency_hz", self.frequency_hz, 1.0, 100.0, "Hz")
+        check_range("max_pulse_width_us", self.max_pulse_width_us, 20.0, 1200.0, "µs")
+        check_range("us_per_percent", self.us_per_percent, 0.01, 100.0, "µs/%")
+        check_range("hill_climb_step_deg", self.hill_climb_step_deg, 0.0, 90.0, "deg")
+        check_range("filter_s", self.filter_s, 0.0, 10.0, "s")
+        check_range("seed", self.seed, 0, 2 ** 32 - 1)
+        if self.tuned is not None and self.tuned.get("controller", self.law) not in \
+                CONTROLLER_LAWS:
+            raise InputError("tuned.controller", self.tuned.get("controller"),
+                             f"one of {', '.join(CONTROLLER_LAWS)}")
+
+    @property
+    def kind(self) -> str:
+        """The law that runs (a tuned file's controller wins)."""
+        return (self.tuned or {}).get("controller", self.law)
+
+
+def check_disturbances(items) -> dict:
+    """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m} of ``KIND[=VALUE]``
+    items (Ramos 2017 sec. 4.3; InputError naming the item and the allowed values)."""
+    out: dict = {}
+    for it in items:
+        kind, _, val = str(it).partition("=")
+        kind = kind.strip().lower()
+        if kind not in DISTURBANCE_KINDS:
+            raise InputError("disturbance", it, f"KIND[=VALUE] with KIND one of "
+                             f"{', '.join(DISTURBANCE_KINDS)}")
+        if kind == "fatigue":
+            from fesmsk.muscles.activation.fatigue import FATIGUE_MODELS  # noqa: PLC0415
+            v = val or DISTURBANCE_KINDS[kind]
+            if v not in FATIGUE_MODELS:
+                raise InputError("disturbance fatigue", v, f"one of {', '.join(FATIGUE_MODELS)}")
+        else:
+            try:
+                v = float(val) if val else float(DISTURBANCE_KINDS[kind])
+            except ValueError:
+                raise InputError(f"disturbance {kind}", val, "a number") from None
+        out[kind] = v
+    if "noise" in out:
+        check_range("disturbance noise", out["noise"], 0.0, 90.0, "deg")
+    if "load" in out:
+        check_range("disturbance load", out["load"], 0.0, 50.0, "N m s/rad")
+    if "scale" in out:
+        check_range("disturbance scale", out["scale"], 1.0, 2.3, "m")
+    return out
+
+
+@spec_type("cycling-run")
+@dataclass(frozen=True)
+class CyclingRun:
+    """A closed-loop FES-cycling simulation (``fesmsk simulate``): subject on a cycle plant,
+    a controller, a reference profile, Ramos 2017 disturbances (``noise[=deg]``,
+    ``load[=N m s/rad]``, ``fatigue[=model]``, ``scale[=m]``) and integration options.
+
+    ``duration_s`` None: the reference profile's; ``initial_cadence_rpm`` None: the first
+    reference level (a rolling start as with Rothe 2001's start-up motor)."""
+
+    subject: SubjectSpec
+    reference: ReferenceSpec = field(default_factory=lambda: ReferenceSpec(profile="ramos2017"))
+    ergometer: CycleSpec = field(default_factory=CycleSpec)
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
+    disturbances: tuple[str, ...] = ()
+    duration_s: float | None = None
+    initial_cadence_rpm: float | None = None
+    max_step_s: float = 5e-4
+    muscles: tuple[str, ...] = tuple(f"{m}_{s}" for s in ("r", "l") for m in (
+        "rect_fem", "vasti", "hamstrings", "bifemsh", "glut_max"))
+
+    def __post_init__(self):
+        check_disturbances(self.disturbances)
+        _opt_range("duration_s", self.duration_s, 1e-3, 3600.0, "s")
+        _opt_range("initial_cadence_rpm", self.initial_cadence_rpm, -200.0, 200.0, "rpm")
+        check_range("max_step_s", self.max_step_s, 1e-6, 5e-3, "s")
+        if not self.muscles:
+            raise InputError("muscles", self.muscles, "at least one muscle")
+
+    def resolved(self) -> "CyclingRun":
+        """The same run with the duration filled in from the reference profile."""
+        if self.duration_s is not None:
+            return self
+        return dataclasses.replace(self, duration_s=float(self.reference.build(None)
+                                                          .duration_s))
+
+    def build(self):
+        """(plant, subject summary, program, options, disturbances) - the parts of the run."""
+        from fesmsk.studies.cycling_run import build_cycling_run  # noqa: PLC0415
+        return build_cycling_run(self)
+
+    def run(self, progress: bool = False):
+        """Simulate; the :class:`~fesmsk.studies.cycling_run.CyclingResult`."""
+        from fesmsk.studies.cycling_run import run_cycling  # noqa: PLC0415
+        return run_cycling(self, progress=progress)
