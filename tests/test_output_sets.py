@@ -94,7 +94,7 @@ def test_refuses_a_user_folder_and_a_locked_one(tmp_path):
 
 def test_failed_optimise_keeps_the_earlier_result_and_marks_it(tmp_path, monkeypatch, capsys):
     """The CLI path: the output set is begun before the solve, a SolverError aborts it."""
-    import fesmsk._commands.optimise as opt
+    import fesmsk.studies.predictive as pred
 
     out = tmp_path / "optimal"
     _write_set(out, {"controls.csv": b"earlier\n", "summary.json": b"{}\n"}, "optimise")
@@ -102,7 +102,7 @@ def test_failed_optimise_keeps_the_earlier_result_and_marks_it(tmp_path, monkeyp
     def failing_plant(*_a, **_k):
         raise SolverError("optimise failed", status="Infeasible_Problem_Detected")
 
-    monkeypatch.setattr(opt, "plant_from_args", failing_plant)
+    monkeypatch.setattr(pred, "optimise_cycling", failing_plant)   # the solve fails
     rc = main(["optimise", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
                "--duration-s", "1", "--out", str(out)])
     assert rc == 2
@@ -143,7 +143,7 @@ def test_simulate_writes_its_set_and_ctrl_c_keeps_the_earlier_one(tmp_path, monk
     assert main(args) == 0
     man = json.loads((out / MANIFEST_NAME).read_text())
     assert set(man["files"]) == {"trajectory.csv", "summary.json", "motion.mot",
-                                 "activations.sto", "simulation.png"}
+                                 "activations.sto", "simulation.png", "spec.json"}
     s = json.loads((out / "summary.json").read_text())
     assert {"controller", "sensor", "stimulator", "reference", "disturbances"} <= set(s)
     before = _files(out)

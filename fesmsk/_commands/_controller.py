@@ -16,7 +16,7 @@ from fesmsk.errors import InputError
 
 __all__ = ["add_controller_args", "parse_disturbances", "program_from_args", "DISTURBANCES"]
 
-DISTURBANCES = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70}
+from fesmsk.studies.specs import DISTURBANCE_KINDS as DISTURBANCES  # noqa: E402
 
 
 def add_controller_args(p) -> None:
@@ -85,32 +85,8 @@ def add_controller_args(p) -> None:
 
 def parse_disturbances(items) -> dict:
     """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m} of the flags."""
-    out = {}
-    for it in items:
-        kind, _, val = str(it).partition("=")
-        kind = kind.strip().lower()
-        if kind not in DISTURBANCES:
-            raise InputError("--disturbance", it, f"KIND[=VALUE] with KIND one of "
-                             f"{', '.join(DISTURBANCES)}")
-        if kind == "fatigue":
-            from fesmsk.muscles.activation.fatigue import FATIGUE_MODELS  # noqa: PLC0415
-            v = val or DISTURBANCES[kind]
-            if v not in FATIGUE_MODELS:
-                raise InputError("--disturbance fatigue", v, f"one of {', '.join(FATIGUE_MODELS)}")
-        else:
-            try:
-                v = float(val) if val else float(DISTURBANCES[kind])
-            except ValueError:
-                raise InputError(f"--disturbance {kind}", val, "a number") from None
-        out[kind] = v
-    from fesmsk.errors import check_range  # noqa: PLC0415
-    if "noise" in out:
-        check_range("--disturbance noise", out["noise"], 0.0, 90.0, "deg")
-    if "load" in out:
-        check_range("--disturbance load", out["load"], 0.0, 50.0, "N m s/rad")
-    if "scale" in out:
-        check_range("--disturbance scale", out["scale"], 1.0, 2.3, "m")
-    return out
+    from fesmsk.studies.specs import check_disturbances  # noqa: PLC0415
+    return check_disturbances(items, "--disturbance")
 
 
 def profile_from_args(args):

@@ -78,9 +78,21 @@ def cycling_run(args, tuned: dict | None = None, muscles=None):
         raise InputError("--cadence-rpm/--duration-s", (getattr(args, "cadence_rpm", None),
                                                         getattr(args, "duration_s", None)),
                          "both needed with --reference-profile constant")
+    from fesmsk._commands._controller import parse_disturbances  # noqa: PLC0415
+    parse_disturbances(dist)                        # errors name the flag
     kw = _given(args, "duration_s", "initial_cadence_rpm", "max_step_s")
     if muscles is not None:
         kw["muscles"] = tuple(muscles)
     return CyclingRun(subject=subject_spec(args), reference=reference_spec(args),
                       ergometer=cycle_spec(args), controller=controller_spec(args, tuned),
                       disturbances=tuple(dist), **kw)
+
+
+def predictive_study(args):
+    """:class:`PredictiveStudy` of ``fesmsk optimise``'s (cycling) flags."""
+    from fesmsk.studies.specs import PredictiveStudy  # noqa: PLC0415
+    kw = _given(args, "cadence_rad_s", "power_w", "power_weight", "frequency_hz",
+                "initial_cadence_rad_s", "periodic", "method", "mode", "max_iter",
+                rename={"power_w": "power_W"})
+    return PredictiveStudy(subject=subject_spec(args), duration_s=args.duration_s,
+                           ergometer=cycle_spec(args), **kw)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from fesmsk._commands._args import number
-from fesmsk._commands._plant import add_plant_args, plant_from_args
+from fesmsk._commands._plant import add_plant_args
 from fesmsk._commands._rowing import add_rowing_optimise_args
 
 _EPILOG = """examples:
@@ -76,55 +76,29 @@ def run(args) -> int:
     if args.ergometer == "rowing":
         from fesmsk._commands._rowing import run_optimise
         return run_optimise(args)
-    import numpy as np
-
-    from fesmsk.errors import check_range
-    from fesmsk.io.atomic import write_csv, write_json
-    from fesmsk.io.opensim import muscle_paths, write_mot, write_sto
+    from fesmsk._commands._specs import predictive_study
     from fesmsk.io.outset import OutputSet
-    from fesmsk.ocp.predictive import DirectCollocation, MultipleShooting
-    from fesmsk.ocp.predictive.report import plot, summary, tables
-    from fesmsk.plants import COELHO_MUSCLES
-    from fesmsk.studies.predictive import optimise_cycling
 
-    check_range("max_iter", args.max_iter, 1, 100000)
+    study = predictive_study(args)                   # bad values: exit 2 before the lock
     outs = OutputSet(args.out, "optimise").begin()   # checked and locked before the solve
-    plant, subj = plant_from_args(args, COELHO_MUSCLES)
-    method = DirectCollocation() if args.method == "collocation" else MultipleShooting()
-    res = optimise_cycling(plant, args.duration_s, cadence_rad_s=args.cadence_rad_s,
-                           power_W=args.power_w, frequency_hz=args.frequency_hz,
-                           power_weight=args.power_weight, periodic=args.periodic,
-                           initial_cadence_rad_s=args.initial_cadence_rad_s, method=method,
-                           mode=args.mode, max_iter=args.max_iter,
-                           progress=not args.no_progress)          # SolverError -> exit 2
-    f, sol = res.formulation, res.solution
-    out = outs.tmp
-    controls, traj = tables(f, sol)
-    write_csv(out / "controls.csv", columns=controls)
-    write_csv(out / "trajectory.csv", columns=traj)
-    ang = sol.outputs["joint_angles_rad"]
-    cols = {"crank": sol.states["crank"]}
-    cols.update({n: ang[:, j] for j, n in enumerate(plant.joint_names)})
-    cols.update({n: 0.0 * sol.t_s + v for n, v in plant.locked_joints.items()})
-    write_mot(out / "motion.mot", sol.t_s, cols, angular=list(cols), name="fesmsk_optimise")
-    write_sto(out / "controls.sto", sol.t_s[:-1],
-              dict(zip(muscle_paths(plant.muscles), sol.U.T)), name="fesmsk_optimise_controls")
-    write_sto(out / "activations.sto", sol.t_s,
-              dict(zip(muscle_paths(plant.muscles, "/activation"),
-                       np.asarray(sol.outputs["activation"]).T)),
-              name="fesmsk_optimise_activations")
-    plot(f, sol, out / "optimal.png")
-    summ = summary(f, res)
-    summ["subject"] = subj
-    write_json(out / "summary.json", summ)
+    res = study.run(progress=not args.no_progress)   # SolverError -> exit 2
+    res.write(outs.tmp)
     out = outs.commit()
+    report_predictive(res, out)
+    return 0
+
+
+def report_predictive(res, out) -> None:
+    """What ``fesmsk optimise`` prints for a cycling result written to ``out``."""
+    r = res.result
+    sol = r.solution
+    summ = res.summary()
     tg, st = summ["targets"], summ["metrics_steady"]
-    print(f"{sol.status} ({res.mode}): {sol.iterations} iterations, build {res.build_s:.1f} s, "
-          f"solve {res.solve_s:.1f} s; mean cadence {tg['cadence_achieved_rad_s']:.3f} rad/s "
+    print(f"{sol.status} ({r.mode}): {sol.iterations} iterations, build {r.build_s:.1f} s, "
+          f"solve {r.solve_s:.1f} s; mean cadence {tg['cadence_achieved_rad_s']:.3f} rad/s "
           f"(SD {st['std_rad_s']:.3f}, ripple {st['cadence_ripple_rpm']:.1f} rpm), viscous "
           f"power {tg['power_achieved_W']:.2f} W, muscle power {st['mean_muscle_power_W']:.2f} "
           f"W -> {out}")
     if not tg["target_met"]:
         print(f"warning: target missed beyond tolerance (cadence {100 * tg['cadence_error_rel']:+.1f} %"
               f", power {100 * tg['power_error_rel']:+.1f} %)")
-    return 0

@@ -28,8 +28,10 @@ def register(subparsers) -> None:
 
 
 def _reporters():
+    from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
-    return {"cycling-run": ("simulate", report_cycling)}
+    return {"cycling-run": ("simulate", report_cycling),
+            "predictive-study": ("optimise", report_predictive)}
 
 
 def _run(args) -> int:

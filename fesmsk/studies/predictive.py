@@ -210,3 +210,69 @@ def _receding(plant, n, f_hz, method, max_iter, progress, window_s, shift_s, pro
 def _worst_status(infos) -> str:
     st = [i["status"] for i in infos]
     return "Solved_To_Acceptable_Level" if "Solved_To_Acceptable_Level" in st else st[0]
+
+
+@dataclass
+class PredictiveStudyResult:
+    """A solved :class:`~fesmsk.studies.specs.PredictiveStudy`: spec, plant, result, subject."""
+
+    spec: object
+    plant: object
+    result: PredictiveResult
+    subject: dict
+
+    def summary(self) -> dict:
+        from fesmsk.ocp.predictive.report import summary  # noqa: PLC0415
+        summ = summary(self.result.formulation, self.result)
+        summ["subject"] = self.subject
+        return summ
+
+    def write(self, out):
+        """controls.csv, trajectory.csv, motion.mot, controls.sto, activations.sto,
+        optimal.png, summary.json and spec.json into folder ``out``."""
+        from pathlib import Path  # noqa: PLC0415
+
+        import numpy as np  # noqa: PLC0415
+
+        from fesmsk.io.atomic import write_csv, write_json  # noqa: PLC0415
+        from fesmsk.io.opensim import muscle_paths, write_mot, write_sto  # noqa: PLC0415
+        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
+        from fesmsk.ocp.predictive.report import plot, tables  # noqa: PLC0415
+
+        out, plant = Path(out), self.plant
+        f, sol = self.result.formulation, self.result.solution
+        controls, traj = tables(f, sol)
+        write_csv(out / "controls.csv", columns=controls)
+        write_csv(out / "trajectory.csv", columns=traj)
+        ang = sol.outputs["joint_angles_rad"]
+        cols = {"crank": sol.states["crank"]}
+        cols.update({n: ang[:, j] for j, n in enumerate(plant.joint_names)})
+        cols.update({n: 0.0 * sol.t_s + v for n, v in plant.locked_joints.items()})
+        write_mot(out / "motion.mot", sol.t_s, cols, angular=list(cols), name="fesmsk_optimise")
+        write_sto(out / "controls.sto", sol.t_s[:-1],
+                  dict(zip(muscle_paths(plant.muscles), sol.U.T)),
+                  name="fesmsk_optimise_controls")
+        write_sto(out / "activations.sto", sol.t_s,
+                  dict(zip(muscle_paths(plant.muscles, "/activation"),
+                           np.asarray(sol.outputs["activation"]).T)),
+                  name="fesmsk_optimise_activations")
+        plot(f, sol, out / "optimal.png")
+        write_json(out / "summary.json", self.summary())
+        write_spec(out / SPEC_FILE, self.spec)
+        return out
+
+
+def run_predictive_study(study, progress: bool = False) -> PredictiveStudyResult:
+    """Build the plant of ``study`` and solve its OCP (:func:`optimise_cycling`)."""
+    from fesmsk.ocp.predictive import MultipleShooting  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
+
+    plant, subj = build_cycle_plant(study.subject, study.ergometer, study.muscles)
+    from fesmsk.ocp.predictive import DirectCollocation  # noqa: PLC0415
+    method = DirectCollocation() if study.method == "collocation" else MultipleShooting()
+    res = optimise_cycling(plant, study.duration_s, cadence_rad_s=study.cadence_rad_s,
+                           power_W=study.power_W, frequency_hz=study.frequency_hz,
+                           power_weight=study.power_weight, periodic=study.periodic,
+                           initial_cadence_rad_s=study.initial_cadence_rad_s, method=method,
+                           mode=study.mode, max_iter=study.max_iter, progress=progress)
+    return PredictiveStudyResult(study, plant, res, subj)

@@ -17,7 +17,8 @@ The building blocks:
 * :class:`ControllerSpec` - the closed-loop law, gains, windows, channels, sensor, stimulator;
 * :class:`ReferenceSpec` - the cadence reference profile.
 
-Top-level specs (registered with :func:`fesmsk.io.specs.spec_type`): :class:`CyclingRun`.
+Top-level specs (registered with :func:`fesmsk.io.specs.spec_type`): :class:`CyclingRun`
+(``fesmsk simulate``), :class:`PredictiveStudy` (``fesmsk optimise``).
 """
 
 from __future__ import annotations
@@ -30,7 +31,7 @@ from fesmsk.errors import InputError, check_range
 from fesmsk.io.specs import spec_type
 
 __all__ = ["SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
-           "CyclingRun", "CONTROLLER_LAWS", "DISTURBANCE_KINDS"]
+           "CyclingRun", "PredictiveStudy", "CONTROLLER_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: disturbance kind -> default value (Ramos 2017 sec. 4.3)
@@ -218,7 +219,7 @@ class ControllerSpec:
         return (self.tuned or {}).get("controller", self.law)
 
 
-def check_disturbances(items) -> dict:
+def check_disturbances(items, field: str = "disturbances") -> dict:
     """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m} of ``KIND[=VALUE]``
     items (Ramos 2017 sec. 4.3; InputError naming the item and the allowed values)."""
     out: dict = {}
@@ -226,25 +227,25 @@ def check_disturbances(items) -> dict:
         kind, _, val = str(it).partition("=")
         kind = kind.strip().lower()
         if kind not in DISTURBANCE_KINDS:
-            raise InputError("disturbance", it, f"KIND[=VALUE] with KIND one of "
+            raise InputError(field, it, f"KIND[=VALUE] with KIND one of "
                              f"{', '.join(DISTURBANCE_KINDS)}")
         if kind == "fatigue":
             from fesmsk.muscles.activation.fatigue import FATIGUE_MODELS  # noqa: PLC0415
             v = val or DISTURBANCE_KINDS[kind]
             if v not in FATIGUE_MODELS:
-                raise InputError("disturbance fatigue", v, f"one of {', '.join(FATIGUE_MODELS)}")
+                raise InputError(f"{field} fatigue", v, f"one of {', '.join(FATIGUE_MODELS)}")
         else:
             try:
                 v = float(val) if val else float(DISTURBANCE_KINDS[kind])
             except ValueError:
-                raise InputError(f"disturbance {kind}", val, "a number") from None
+                raise InputError(f"{field} {kind}", val, "a number") from None
         out[kind] = v
     if "noise" in out:
-        check_range("disturbance noise", out["noise"], 0.0, 90.0, "deg")
+        check_range(f"{field} noise", out["noise"], 0.0, 90.0, "deg")
     if "load" in out:
-        check_range("disturbance load", out["load"], 0.0, 50.0, "N m s/rad")
+        check_range(f"{field} load", out["load"], 0.0, 50.0, "N m s/rad")
     if "scale" in out:
-        check_range("disturbance scale", out["scale"], 1.0, 2.3, "m")
+        check_range(f"{field} scale", out["scale"], 1.0, 2.3, "m")
     return out
 
 
@@ -293,3 +294,52 @@ class CyclingRun:
         """Simulate; the :class:`~fesmsk.studies.cycling_run.CyclingResult`."""
         from fesmsk.studies.cycling_run import run_cycling  # noqa: PLC0415
         return run_cycling(self, progress=progress)
+
+
+def _coelho_muscles():
+    from fesmsk.plants.spec import COELHO_MUSCLES  # noqa: PLC0415
+    return tuple(COELHO_MUSCLES)
+
+
+@spec_type("predictive-study")
+@dataclass(frozen=True)
+class PredictiveStudy:
+    """The optimal FES-cycling stimulation pattern (``fesmsk optimise``, Coelho 2025 eq. 7):
+    pulse widths per pulse and muscle over ``duration_s`` minimising cadence error, effort and
+    co-activation (+ ``power_weight`` x the power error) on the subject's cycle plant.
+
+    ``periodic``: ``full`` (crank + 2π) or ``half`` (+ π with left/right swap), else a rolling
+    start at ``initial_cadence_rad_s`` (None: the target). ``mode``: ``auto`` = one NLP up to
+    10 s, a receding horizon of 1 s windows beyond or when the direct solve fails."""
+
+    subject: SubjectSpec
+    duration_s: float
+    ergometer: CycleSpec = field(default_factory=CycleSpec)
+    cadence_rad_s: float = 4.4
+    power_W: float = 20.0
+    power_weight: float = 0.0
+    frequency_hz: float = 35.0
+    initial_cadence_rad_s: float | None = None
+    periodic: Literal["full", "half"] | None = None
+    method: Literal["collocation", "shooting"] = "collocation"
+    mode: Literal["auto", "direct", "receding"] = "auto"
+    max_iter: int = 1000
+    muscles: tuple[str, ...] = field(default_factory=_coelho_muscles)
+
+    def __post_init__(self):
+        if not 0.0 < self.duration_s <= 600.0:
+            raise InputError("duration_s", self.duration_s, "must be in (0, 600] s")
+        check_range("cadence_rad_s", self.cadence_rad_s, 0.0, 30.0, "rad/s")
+        check_range("power_W", self.power_W, 0.0, 2000.0, "W")
+        check_range("power_weight", self.power_weight, 0.0, 1e6)
+        check_range("frequency_hz", self.frequency_hz, 1.0, 100.0, "Hz")
+        _opt_range("initial_cadence_rad_s", self.initial_cadence_rad_s, -30.0, 30.0, "rad/s")
+        check_range("max_iter", self.max_iter, 1, 100000)
+        if not self.muscles:
+            raise InputError("muscles", self.muscles, "at least one muscle")
+
+    def run(self, progress: bool = False):
+        """Solve; the :class:`~fesmsk.studies.predictive.PredictiveStudyResult` (a failed
+        solve raises :class:`~fesmsk.errors.SolverError` with IPOPT's status)."""
+        from fesmsk.studies.predictive import run_predictive_study  # noqa: PLC0415
+        return run_predictive_study(self, progress=progress)

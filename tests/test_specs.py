@@ -1,0 +1,234 @@
+"""Run specs as data (fesmsk.io.specs, fesmsk.studies.specs): round trips, one-line errors
+naming the field, and ``fesmsk run DIR/spec.json`` reproducing DIR's tables.
+
+Expected values: a round trip must return an equal spec (dataclass equality, field by
+field); a rerun must reproduce the first run's numbers (the simulator is deterministic, so
+to 1e-9 relative; the files are compared as parsed numbers, not only as bytes).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+from pathlib import Path
+
+import pytest
+
+from fesmsk.cli import main
+from fesmsk.errors import InputError
+from fesmsk.io.specs import dumps, from_json, loads, read_spec, registered, to_json
+from fesmsk.studies.specs import (ControllerSpec, CycleSpec, CyclingRun, PredictiveStudy,
+                                  ReferenceSpec, SubjectSpec)
+
+SUBJECT = SubjectSpec(height_m=1.75, mass_kg=70.0, sex="male")
+
+
+def _variants():
+    base = CyclingRun(subject=SUBJECT, reference=ReferenceSpec(cadence_rpm=35.0),
+                      duration_s=2.0)
+    yield base
+    yield CyclingRun(subject=SUBJECT)                                   # all defaults
+    yield dataclasses.replace(base, controller=ControllerSpec(law="fuzzy", kp=0.5, ts_s=0.05,
+                                                              sensor="rothe", seed=7))
+    yield dataclasses.replace(base, ergometer=CycleSpec(preset="coelho2025_tricycle",
+                                                        seat_x_m=0.7, flywheel=False,
+                                                        vehicle="road", fes_strength=0.3))
+    yield dataclasses.replace(base, disturbances=("noise=3", "load", "fatigue=riener"),
+                              controller=ControllerSpec(tuned={"controller": "pi", "kp": 0.4,
+                                                               "windows_deg": {
+                                                                   "quadriceps": [300, 60]}}))
+    yield dataclasses.replace(base, subject=SubjectSpec(height_m=1.6, mass_kg=55.0,
+                                                        sex="female", table="winter"),
+                              muscles=("vasti_r", "vasti_l"))
+
+
+@pytest.mark.parametrize("spec", list(_variants()))
+def test_round_trip(spec):
+    assert from_json(to_json(spec)) == spec
+    assert loads(dumps(spec)) == spec
+    doc = json.loads(dumps(spec))
+    assert doc["format"] == "fesmsk-spec" and doc["kind"] == "cycling-run"
+    assert doc["fesmsk_version"] and doc["casadi_version"]
+
+
+PREDICTIVE = [
+    PredictiveStudy(subject=SUBJECT, duration_s=3.0),
+    PredictiveStudy(subject=SUBJECT, duration_s=1.43, periodic="full", power_weight=100.0,
+                    method="shooting", mode="direct", max_iter=50,
+                    ergometer=CycleSpec(vehicle="none", passive="hill"),
+                    muscles=("vasti_r", "vasti_l")),
+]
+
+
+@pytest.mark.parametrize("spec", PREDICTIVE)
+def test_predictive_round_trip(spec):
+    assert from_json(to_json(spec)) == spec
+    assert loads(dumps(spec)) == spec
+    assert json.loads(dumps(spec))["kind"] == "predictive-study"
+
+
+def test_every_registered_kind_round_trips():
+    """Each registered top-level spec type has a round-trip case above or here."""
+    kinds = registered()
+    assert "cycling-run" in kinds
+    covered = {"cycling-run", "predictive-study"}
+    assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
+
+
+def _doc():
+    return to_json(CyclingRun(subject=SUBJECT, reference=ReferenceSpec(cadence_rpm=35.0),
+                              duration_s=2.0))
+
+
+def _error(doc) -> InputError:
+    with pytest.raises(InputError) as ei:
+        from_json(json.loads(json.dumps(doc)))
+    return ei.value
+
+
+def test_unknown_key_names_the_field():
+    doc = _doc()
+    doc["spec"]["controller"]["kp_gain"] = 0.3
+    e = _error(doc)
+    assert e.field == "spec.controller.kp_gain" and "not a field of ControllerSpec" in str(e)
+
+
+def test_wrong_unit_key_is_unknown():
+    """A duration in milliseconds under its own name is not silently ignored."""
+    doc = _doc()
+    doc["spec"]["duration_ms"] = doc["spec"].pop("duration_s") * 1000
+    e = _error(doc)
+    assert e.field == "spec.duration_ms"
+    assert len(str(e).splitlines()) == 1
+
+
+@pytest.mark.parametrize("path,value,needle", [
+    (("controller", "kp"), "0.3", "must be a number"),
+    (("controller", "kp"), 500.0, "kp"),
+    (("controller", "law"), "pidd", "one of"),
+    (("subject", "height_m"), 0.5, "height_m"),
+    (("subject", "sex"), "m", "one of"),
+    (("duration_s",), -1.0, "duration_s"),
+    (("controller", "seed"), 1.5, "integer"),
+    (("ergometer", "flywheel"), 1, "true or false"),
+    (("disturbances",), ["wind=3"], "KIND"),
+])
+def test_bad_values_name_the_field(path, value, needle):
+    doc = _doc()
+    node = doc["spec"]
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    e = _error(doc)
+    assert path[-1] in e.field and needle in str(e), str(e)
+
+
+def test_non_finite_refused_both_ways():
+    with pytest.raises(InputError, match="non-finite"):
+        loads(dumps(CyclingRun(subject=SUBJECT)).replace('"ramp_s": 0.0', '"ramp_s": NaN'))
+    with pytest.raises(InputError):
+        dataclasses.replace(CyclingRun(subject=SUBJECT), max_step_s=float("nan"))
+
+
+@pytest.mark.parametrize("key,value", [("format_version", 99), ("format", "other"),
+                                       ("kind", "nope"), ("extra", 1)])
+def test_envelope_checked(key, value):
+    doc = _doc()
+    doc[key] = value
+    e = _error(doc)
+    assert key in e.field
+
+
+def test_missing_required_field():
+    doc = _doc()
+    del doc["spec"]["subject"]
+    assert _error(doc).field == "spec.subject"
+
+
+def _numbers(path: Path):
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], [[float(x) for x in r] for r in rows[1:]]
+
+
+def _close(a, b, rel=1e-9):
+    return all(abs(x - y) <= rel * max(1.0, abs(x), abs(y)) for x, y in zip(a, b))
+
+
+def test_simulate_rerun_reproduces(tmp_path, capsys):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["simulate", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 "--duration-s", "1.5", "--cadence-rpm", "35", "--controller", "fuzzy",
+                 "--disturbance", "noise=2", "--no-progress", "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert spec.controller.law == "fuzzy" and spec.disturbances == ("noise=2",)
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--no-progress"]) == 0
+    ha, ra = _numbers(a / "trajectory.csv")
+    hb, rb = _numbers(b / "trajectory.csv")
+    assert ha == hb and len(ra) == len(rb) > 100
+    assert all(_close(x, y) for x, y in zip(ra, rb))
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    assert sa == sb
+    assert (b / "spec.json").read_text() == (a / "spec.json").read_text()
+    manifest = json.loads((b / "fesmsk-output.json").read_text())
+    assert manifest["command"] == "simulate" and "spec.json" in manifest["files"]
+
+
+def test_edited_spec_is_a_variant(tmp_path):
+    """Editing one field of spec.json and running it changes exactly that."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["simulate", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 "--duration-s", "1.0", "--cadence-rpm", "35", "--no-progress",
+                 "--out", str(a)]) == 0
+    doc = json.loads((a / "spec.json").read_text())
+    doc["spec"]["reference"]["cadence_rpm"] = 30.0
+    edited = tmp_path / "edited.json"
+    edited.write_text(json.dumps(doc))
+    assert main(["run", str(edited), "--out", str(b), "--no-progress"]) == 0
+    sb = json.loads((b / "summary.json").read_text())
+    assert read_spec(b / "spec.json").reference.cadence_rpm == 30.0
+    assert sb["reference"] != json.loads((a / "summary.json").read_text())["reference"]
+
+
+def test_run_bad_spec_one_line(tmp_path, capsys):
+    doc = _doc()
+    doc["spec"]["controller"]["kp"] = "high"
+    f = tmp_path / "s.json"
+    f.write_text(json.dumps(doc))
+    assert main(["run", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "spec.controller.kp" in err[0] and str(f) in err[0]
+    assert not (tmp_path / "o").exists()
+
+
+TIMING_KEYS = {"build_s", "wall_s", "guess_s", "solve_s", "elapsed_s"}
+
+
+def _without_timings(x):
+    if isinstance(x, dict):
+        return {k: _without_timings(v) for k, v in x.items() if k not in TIMING_KEYS}
+    if isinstance(x, list):
+        return [_without_timings(v) for v in x]
+    return x
+
+
+def test_optimise_rerun_reproduces(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["optimise", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 "--duration-s", "0.5", "--cadence-rad-s", "4.4", "--no-progress",
+                 "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert isinstance(spec, PredictiveStudy) and spec.duration_s == 0.5
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--no-progress"]) == 0
+    for table in ("controls.csv", "trajectory.csv"):
+        ha, ra = _numbers(a / table)
+        hb, rb = _numbers(b / table)
+        assert ha == hb and len(ra) == len(rb) > 10
+        assert all(_close(x, y) for x, y in zip(ra, rb)), table
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    assert sa["ipopt_status" if "ipopt_status" in sa else "status"] == \
+        sb["ipopt_status" if "ipopt_status" in sb else "status"]
+    assert _without_timings(sa) == _without_timings(sb)
