@@ -50,16 +50,132 @@ def load_identification(path) -> dict:
     return data
 
 
+#: params.json versions this reader understands (fesmsk.ocp.identification.report.RESULT_VERSION)
+SUPPORTED_VERSIONS = (1, 2)
+#: a(θ) above this is refused as implausible: 30x Ding 2003's able-bodied quadriceps
+#: A = 3.009 N/ms (3009 N/s); the shipped SCI-like subjects peak near 5 kN/s
+A_THETA_MAX_N_PER_S = 9.0e4
+#: channels an identification must hold (the protocol stimulates both groups)
+REQUIRED_CHANNELS = ("quadriceps", "hamstrings")
+
+
+def _finite_list(v, field, where, *, n=None, lo=None, hi=None, positive=False):
+    if not isinstance(v, list) or not v:
+        raise InputError(f"{where}:{field}", v, "must be a non-empty list of numbers")
+    out = []
+    for i, x in enumerate(v):
+        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x):
+            raise InputError(f"{where}:{field}[{i}]", x, "must be a finite number")
+        if (lo is not None and x < lo) or (hi is not None and x > hi) or (positive and x <= 0):
+            rng = "> 0" if positive else f"in [{lo:g}, {hi:g}]"
+            raise InputError(f"{where}:{field}[{i}]", x, f"must be {rng}")
+        out.append(float(x))
+    if n is not None and len(out) != n:
+        raise InputError(f"{where}:{field}", f"{len(out)} values", f"must have {n} values (one "
+                         "per knee_deg)")
+    return out
+
+
 def check_identification(data, where: str = "params.json") -> None:
     """The checks every reader of an identification result applies (InputError naming
-    ``where`` and the field): format, muscle groups."""
+    ``where`` and the field): format and version; quality not ``failed``; the subject block
+    (height 1.0-2.3 m, mass 20-250 kg, sex, knee range in degrees); the quadriceps and
+    hamstrings groups; per group τ1, τ2 in (0, 1] s, K_m in (0, 10], delay in [0, 0.5] s; the
+    a(θ) knee angles in degrees inside the subject's tested range (a list in radians fails
+    here), lists of equal length, estimates > 0 and below :data:`A_THETA_MAX_N_PER_S`, the
+    polynomial consistent with the estimates it was fitted to (within 20 % of the largest or
+    5 standard errors)."""
     if not isinstance(data, Mapping) or data.get("format") != RESULT_FORMAT:
         raise InputError(f"{where}:format", data.get("format") if isinstance(data, Mapping)
                          else None, f"must be '{RESULT_FORMAT}' (the params.json of fesmsk "
                                     "identify)")
+    v = data.get("format_version", 1)
+    if isinstance(v, bool) or v not in SUPPORTED_VERSIONS:
+        raise InputError(f"{where}:format_version", v, "one of "
+                         f"{', '.join(map(str, SUPPORTED_VERSIONS))} (written by this fesmsk)")
+    q = data.get("quality")
+    if isinstance(q, Mapping) and q.get("status") == "failed":
+        raise InputError(f"{where}:quality.status", "failed", "the identification failed; "
+                         "its parameters are not usable")
     if not isinstance(data.get("muscles"), Mapping) or not data["muscles"]:
         raise InputError(f"{where}:muscles", data.get("muscles"), "needs identified muscle "
                          "groups")
+    sub = data.get("subject")
+    if sub is not None:          # version-1 files may lack it (fallback: subject.json)
+        if not isinstance(sub, Mapping):
+            raise InputError(f"{where}:subject", sub, "must be an object")
+        from fesmsk.errors import check_range  # noqa: PLC0415
+        check_range(f"{where}:subject.height_m", sub.get("height_m"), 1.0, 2.3, "m")
+        check_range(f"{where}:subject.mass_kg", sub.get("mass_kg"), 20.0, 250.0, "kg")
+        if sub.get("sex") not in ("male", "female"):
+            raise InputError(f"{where}:subject.sex", sub.get("sex"), "male or female")
+    elif data.get("format_version", 1) >= 2:
+        raise InputError(f"{where}:subject", None, "missing (required from format_version 2)")
+    knee_range = (sub or {}).get("knee_range_deg") or [0.0, 180.0]
+    knee_range = _finite_list(list(knee_range), "subject.knee_range_deg", where, n=2,
+                              lo=0.0, hi=180.0)
+    channels = set()
+    for group, rec in data["muscles"].items():
+        w = f"muscles.{group}"
+        ch = GROUP_CHANNELS.get(str(group).lower())
+        if ch is None:
+            raise InputError(f"{where}:muscles", group,
+                             f"unknown muscle group; known: {', '.join(GROUP_CHANNELS)}")
+        channels.add(ch)
+        if not isinstance(rec, Mapping):
+            raise InputError(f"{where}:{w}", rec, "must be an object")
+        for name, lo, hi in (("tau1_s", 1e-4, 1.0), ("tau2_s", 1e-4, 1.0), ("km", 1e-6, 10.0)):
+            x = _num(rec, "parameters", name, "estimate", where=f"{where}:{w}")
+            if not lo <= x <= hi:
+                raise InputError(f"{where}:{w}.parameters.{name}.estimate", x,
+                                 f"must be in [{lo:g}, {hi:g}]")
+        delay = (rec.get("parameters") or {}).get("delay_s")
+        if isinstance(delay, Mapping) and "estimate" in delay:
+            x = _num(rec, "parameters", "delay_s", "estimate", where=f"{where}:{w}")
+            if not 0.0 <= x <= 0.5:
+                raise InputError(f"{where}:{w}.parameters.delay_s.estimate", x,
+                                 "must be in [0, 0.5] s")
+        at = rec.get("a_theta")
+        if not isinstance(at, Mapping):
+            raise InputError(f"{where}:{w}.a_theta", at, "must be an object")
+        lo_k, hi_k = knee_range[0] - 1.0, knee_range[1] + 1.0
+        knee = _finite_list(at.get("knee_deg"), f"{w}.a_theta.knee_deg", where, lo=lo_k,
+                            hi=hi_k)
+        if len(knee) < 2:
+            raise InputError(f"{where}:{w}.a_theta.knee_deg", knee, "needs >= 2 angles")
+        poly = _finite_list(at.get("poly_N_per_s"), f"{w}.a_theta.poly_N_per_s", where)
+        if len(poly) > 12:
+            raise InputError(f"{where}:{w}.a_theta.poly_N_per_s", f"{len(poly)} coefficients",
+                             "at most 12")
+        fitted = [sum(c * math.radians(k) ** i for i, c in enumerate(poly)) for k in knee]
+        if "estimate_N_per_s" in at:
+            est = _finite_list(at["estimate_N_per_s"], f"{w}.a_theta.estimate_N_per_s", where,
+                               n=len(knee), positive=True)
+            if max(est) > A_THETA_MAX_N_PER_S:
+                raise InputError(f"{where}:{w}.a_theta.estimate_N_per_s", max(est),
+                                 f"implausibly strong: at most {A_THETA_MAX_N_PER_S:g} N/s "
+                                 "(30x Ding 2003's able-bodied quadriceps)")
+            se = at.get("se_N_per_s")
+            se = _finite_list(se, f"{w}.a_theta.se_N_per_s", where, n=len(knee)) \
+                if se is not None else [0.0] * len(knee)
+            tol = max(0.2 * max(est), 5.0 * max(abs(x) for x in se))
+            worst = max(range(len(knee)), key=lambda i: abs(fitted[i] - est[i]))
+            if abs(fitted[worst] - est[worst]) > tol:
+                raise InputError(f"{where}:{w}.a_theta", f"poly {fitted[worst]:.4g} vs estimate "
+                                 f"{est[worst]:.4g} N/s at {knee[worst]:g} deg",
+                                 "poly_N_per_s must fit estimate_N_per_s (within 20 % of the "
+                                 "largest or 5 standard errors); the file was edited")
+        if "poly_at_knee_deg_N_per_s" in at:
+            _finite_list(at["poly_at_knee_deg_N_per_s"], f"{w}.a_theta.poly_at_knee_deg_N_per_s",
+                         where, n=len(knee))
+        if max(fitted) > A_THETA_MAX_N_PER_S or max(fitted) <= 0.0:
+            raise InputError(f"{where}:{w}.a_theta.poly_N_per_s", max(fitted),
+                             f"a(theta) must peak in (0, {A_THETA_MAX_N_PER_S:g}] N/s on "
+                             "the tested knee range")
+    missing = [c for c in REQUIRED_CHANNELS if c not in channels]
+    if missing:
+        raise InputError(f"{where}:muscles", sorted(data["muscles"]), "needs the "
+                         f"{' and '.join(missing)} group (the protocol identifies both)")
 
 
 def _num(rec, *keys, where):

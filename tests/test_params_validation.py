@@ -1,0 +1,122 @@
+"""A hand-edited params.json is not trusted (issue "No data lost", item 3): each edit the
+540-case probe made is refused by the one reader (fesmsk.plants.identified.
+check_identification, used by IdentifiedSubject, simulate, optimise and the seat study)
+with one line naming the field; the unedited file, from a real identification of the
+shipped S001, is accepted.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import math
+
+import pytest
+
+from fesmsk.cli import main
+from fesmsk.errors import InputError
+from fesmsk.plants.identified import A_THETA_MAX_N_PER_S, SUPPORTED_VERSIONS, load_identification
+
+
+@pytest.fixture(scope="module")
+def doc(identified):
+    return json.loads(identified[1].read_text())
+
+
+def test_reader_version_matches_writer():
+    from fesmsk.ocp.identification.report import RESULT_VERSION
+    assert RESULT_VERSION in SUPPORTED_VERSIONS and max(SUPPORTED_VERSIONS) == RESULT_VERSION
+
+
+def test_real_result_accepted(identified):
+    assert load_identification(identified[1])["subject_id"] == "S001"
+
+
+def _q(d):
+    return d["muscles"]["quadriceps"]
+
+
+def _edit_version(d):
+    d["format_version"] = 99
+
+
+def _edit_failed(d):
+    d["quality"]["status"] = "failed"
+
+
+def _edit_no_hamstrings(d):
+    del d["muscles"]["hamstrings"]
+
+
+def _edit_no_subject(d):
+    del d["subject"]
+
+
+def _edit_knee_radians(d):
+    _q(d)["a_theta"]["knee_deg"] = [math.radians(k) for k in _q(d)["a_theta"]["knee_deg"]]
+
+
+def _edit_ragged(d):
+    _q(d)["a_theta"]["estimate_N_per_s"] = _q(d)["a_theta"]["estimate_N_per_s"][:-1]
+
+
+def _edit_negative_estimate(d):
+    _q(d)["a_theta"]["estimate_N_per_s"] = [-x for x in _q(d)["a_theta"]["estimate_N_per_s"]]
+
+
+def _edit_estimate_x100(d):
+    _q(d)["a_theta"]["estimate_N_per_s"] = [100 * x for x in _q(d)["a_theta"]["estimate_N_per_s"]]
+
+
+def _edit_a_x100(d):
+    at = _q(d)["a_theta"]
+    for k in ("estimate_N_per_s", "poly_N_per_s", "poly_at_knee_deg_N_per_s", "se_N_per_s"):
+        at[k] = [100 * x for x in at[k]]
+
+
+def _edit_negative_tau(d):
+    _q(d)["parameters"]["tau1_s"]["estimate"] = -0.05
+
+
+def _edit_small_subject(d):
+    d["subject"]["height_m"] = 0.5
+
+
+EDITS = {"format_version": _edit_version, "quality.status": _edit_failed,
+         "muscles": _edit_no_hamstrings, "subject": _edit_no_subject,
+         "knee_deg": _edit_knee_radians, "estimate_N_per_s": _edit_ragged,
+         "estimate_N_per_s[0]": _edit_negative_estimate, "a_theta": _edit_estimate_x100,
+         "a_theta.": _edit_a_x100, "tau1_s": _edit_negative_tau,
+         "subject.height_m": _edit_small_subject}
+
+
+@pytest.mark.parametrize("field", list(EDITS))
+def test_edited_file_refused(tmp_path, doc, field):
+    d = copy.deepcopy(doc)
+    EDITS[field](d)
+    p = tmp_path / "params.json"
+    p.write_text(json.dumps(d))
+    with pytest.raises(InputError) as ei:
+        load_identification(p)
+    assert field.rstrip(".") in ei.value.field or field in str(ei.value), str(ei.value)
+    assert str(p) in ei.value.field
+
+
+def test_implausible_strength_bound_is_far_above_the_real_subject(doc):
+    """The plausibility bound leaves the identified subject a wide margin (>10x)."""
+    peak = max(max(m["a_theta"]["estimate_N_per_s"]) for m in doc["muscles"].values())
+    assert A_THETA_MAX_N_PER_S > 10 * peak
+
+
+@pytest.mark.parametrize("command", [["simulate", "--duration-s", "1", "--cadence-rpm", "30"],
+                                     ["optimise", "--duration-s", "0.5"]])
+def test_cli_refuses_edited_params(tmp_path, doc, capsys, command):
+    d = copy.deepcopy(doc)
+    _edit_knee_radians(d)
+    p = tmp_path / "in" / "params.json"
+    p.parent.mkdir()
+    p.write_text(json.dumps(d))
+    rc = main([*command, "--params", str(p), "--no-progress", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "knee_deg" in err[0], err
+    assert not (tmp_path / "o").exists()
