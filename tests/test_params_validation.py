@@ -120,3 +120,17 @@ def test_cli_refuses_edited_params(tmp_path, doc, capsys, command):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "knee_deg" in err[0], err
     assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("edit", [_edit_negative_tau, _edit_small_subject, _edit_a_x100])
+def test_seat_study_refuses_edited_params(tmp_path, doc, capsys, edit):
+    """seat-study --params reads an identification through the same checks."""
+    d = copy.deepcopy(doc)
+    edit(d)
+    p = tmp_path / "in" / "params.json"
+    p.parent.mkdir()
+    p.write_text(json.dumps(d))
+    rc = main(["seat-study", "--params", str(p), "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and str(p) in err[0], err
+    assert not (tmp_path / "o").exists()

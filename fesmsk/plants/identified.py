@@ -76,7 +76,7 @@ def _finite_list(v, field, where, *, n=None, lo=None, hi=None, positive=False):
     return out
 
 
-def check_identification(data, where: str = "params.json") -> None:
+def check_identification(data, where: str = "params.json", require_ding: bool = True) -> None:
     """The checks every reader of an identification result applies (InputError naming
     ``where`` and the field): format and version; quality not ``failed``; the subject block
     (height 1.0-2.3 m, mass 20-250 kg, sex, knee range in degrees); the quadriceps and
@@ -84,7 +84,8 @@ def check_identification(data, where: str = "params.json") -> None:
     a(θ) knee angles in degrees inside the subject's tested range (a list in radians fails
     here), lists of equal length, estimates > 0 and below :data:`A_THETA_MAX_N_PER_S`, the
     polynomial consistent with the estimates it was fitted to (within 20 % of the largest or
-    5 standard errors)."""
+    5 standard errors). ``require_ding=False`` (the seat study, which reads only the Anderson
+    block): the Ding blocks and both groups are checked where present, not required."""
     if not isinstance(data, Mapping) or data.get("format") != RESULT_FORMAT:
         raise InputError(f"{where}:format", data.get("format") if isinstance(data, Mapping)
                          else None, f"must be '{RESULT_FORMAT}' (the params.json of fesmsk "
@@ -125,6 +126,8 @@ def check_identification(data, where: str = "params.json") -> None:
         if not isinstance(rec, Mapping):
             raise InputError(f"{where}:{w}", rec, "must be an object")
         for name, lo, hi in (("tau1_s", 1e-4, 1.0), ("tau2_s", 1e-4, 1.0), ("km", 1e-6, 10.0)):
+            if not require_ding and name not in (rec.get("parameters") or {}):
+                continue
             x = _num(rec, "parameters", name, "estimate", where=f"{where}:{w}")
             if not lo <= x <= hi:
                 raise InputError(f"{where}:{w}.parameters.{name}.estimate", x,
@@ -135,7 +138,18 @@ def check_identification(data, where: str = "params.json") -> None:
             if not 0.0 <= x <= 0.5:
                 raise InputError(f"{where}:{w}.parameters.delay_s.estimate", x,
                                  "must be in [0, 0.5] s")
+        an = rec.get("anderson")
+        if isinstance(an, Mapping):
+            for name, lo, hi in (("T_MAX_Nm", 1e-3, 500.0), ("theta0_deg", -180.0, 360.0),
+                                 ("delta_theta_deg", 1e-3, 720.0)):
+                if name in an:
+                    x = _num(an, name, "estimate", where=f"{where}:{w}.anderson")
+                    if not lo <= x <= hi:
+                        raise InputError(f"{where}:{w}.anderson.{name}.estimate", x,
+                                         f"must be in [{lo:g}, {hi:g}]")
         at = rec.get("a_theta")
+        if at is None and not require_ding:
+            continue
         if not isinstance(at, Mapping):
             raise InputError(f"{where}:{w}.a_theta", at, "must be an object")
         lo_k, hi_k = knee_range[0] - 1.0, knee_range[1] + 1.0
@@ -173,7 +187,7 @@ def check_identification(data, where: str = "params.json") -> None:
                              f"a(theta) must peak in (0, {A_THETA_MAX_N_PER_S:g}] N/s on "
                              "the tested knee range")
     missing = [c for c in REQUIRED_CHANNELS if c not in channels]
-    if missing:
+    if missing and require_ding:
         raise InputError(f"{where}:muscles", sorted(data["muscles"]), "needs the "
                          f"{' and '.join(missing)} group (the protocol identifies both)")
 

@@ -203,6 +203,8 @@ def load_muscle_params(path: str | Path, height_m: float, mass_kg: float,
     """
     data = load_yaml(path, "params")
     if isinstance(data, Mapping) and data.get("format") == "fesmsk-identification":
+        from fesmsk.plants.identified import check_identification  # noqa: PLC0415
+        check_identification(data, str(path), require_ding=False)   # the one reader's checks
         return _groups_from_identification(data, str(path), defaults)
     if not isinstance(data, Mapping) or "muscles" not in data:
         raise InputError("params file", str(path), "must hold a 'muscles' mapping")
@@ -218,6 +220,8 @@ def identification_subject(path: str | Path) -> dict:
     data = load_yaml(path)
     if not isinstance(data, Mapping) or data.get("format") != "fesmsk-identification":
         return {}
+    from fesmsk.plants.identified import check_identification  # noqa: PLC0415
+    check_identification(data, str(path), require_ding=False)   # the one reader's
     sub = data.get("subject") or {}
     lengths = sub.get("segment_lengths_m") or {}
     out = {k: sub[k] for k in ("height_m", "mass_kg", "sex") if sub.get(k) is not None}
