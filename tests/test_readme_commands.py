@@ -57,6 +57,15 @@ def _check(argv, d: Path):
         n_subjects = 6 if "--subjects" in argv else 1
         assert len(rows) == 2 * n_subjects                  # Method 1 and 2 per subject
         _check_seat_readings(argv, rows, _rows(out / "postures.csv"))
+    elif cmd == "run":                     # reproduces the folder its spec.json is from
+        src = Path(argv[1]).parent
+        for table in ("trajectory.csv",):
+            a, b = _rows(src / table), _rows(out / table)
+            assert len(a) == len(b) > 0 and a[0].keys() == b[0].keys()
+            for ra, rb in zip(a, b):   # to 1e-9 relative (the simulator is deterministic)
+                assert all(abs(float(ra[k]) - float(rb[k])) <= 1e-9 * max(1.0, abs(float(ra[k])))
+                           for k in ra)
+        assert (out / "spec.json").read_text() == (src / "spec.json").read_text()
     elif cmd == "model build":
         assert (out / "model.json").is_file()
     elif cmd == "view":
