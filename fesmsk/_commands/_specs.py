@@ -69,6 +69,7 @@ def reference_spec(args):
 def cycling_run(args, tuned: dict | None = None, muscles=None):
     """:class:`CyclingRun` of ``fesmsk simulate``'s flags (``--fatigue`` = fatigue=ramos2017)."""
     from fesmsk.studies.specs import CyclingRun  # noqa: PLC0415
+    refuse_other_ergometer(args, ROWING_ONLY_FLAGS, "cycle")
     dist = list(getattr(args, "disturbance", None) or [])
     if getattr(args, "fatigue", False) and not any(str(d).startswith("fatigue") for d in dist):
         dist.append("fatigue=ramos2017")
@@ -91,8 +92,68 @@ def cycling_run(args, tuned: dict | None = None, muscles=None):
 def predictive_study(args):
     """:class:`PredictiveStudy` of ``fesmsk optimise``'s (cycling) flags."""
     from fesmsk.studies.specs import PredictiveStudy  # noqa: PLC0415
+    refuse_other_ergometer(args, {**ROWING_ONLY_FLAGS, "fatigue": "--fatigue"}, "cycle")
     kw = _given(args, "cadence_rad_s", "power_w", "power_weight", "frequency_hz",
                 "initial_cadence_rad_s", "periodic", "method", "mode", "max_iter",
                 rename={"power_w": "power_W"})
     return PredictiveStudy(subject=subject_spec(args), duration_s=args.duration_s,
                            ergometer=cycle_spec(args), **kw)
+
+
+#: flags of one ergometer (dest -> flag); given with the other ergometer they are refused
+CYCLING_ONLY = {"cadence_rpm": "--cadence-rpm", "reference_profile": "--reference-profile",
+                "controller_preset": "--controller-preset", "gains": "--gains", "kp": "--kp",
+                "ki": "--ki", "kd": "--kd", "a_c1": "--a-c1", "braking_gain": "--braking-gain",
+                "hill_climb": "--hill-climb", "initial_cadence_rpm": "--initial-cadence-rpm",
+                "seat_x_m": "--seat-x-m", "seat_y_m": "--seat-y-m",
+                "crank_length_m": "--crank-length-m", "trunk_rad": "--trunk-rad",
+                "coulomb_nm": "--coulomb-nm", "viscous_nms_per_rad": "--viscous-nms-per-rad",
+                "cadence_rad_s": "--cadence-rad-s", "power_w": "--power-w",
+                "power_weight": "--power-weight", "periodic": "--periodic",
+                "initial_cadence_rad_s": "--initial-cadence-rad-s", "disturbance": "--disturbance"}
+ROWING_ONLY_FLAGS = {"activation": "--activation", "stroke_rate_spm": "--stroke-rate-spm",
+                     "attractor_variant": "--attractor-variant",
+                     "attractor_gains": "--attractor-gains", "fit_stretcher": "--fit-stretcher",
+                     "arm_peak_force_n": "--arm-peak-force-n", "arm_pull_s": "--arm-pull-s",
+                     "seat_travel_m": "--seat-travel-m", "stim_frequency_hz": "--stim-frequency-hz",
+                     "catch_offset_m": "--catch-offset-m", "arm_weight": "--arm-weight"}
+
+
+def refuse_other_ergometer(args, flags: dict, ergometer: str) -> None:
+    """InputError naming the first flag of ``flags`` that was given (not None/False/[])."""
+    for dest, flag in flags.items():
+        v = getattr(args, dest, None)
+        if v not in (None, False, []) and not (dest == "reference_profile" and v == "constant"):
+            other = "cycle" if ergometer == "rowing" else "rowing"
+            raise InputError(flag, v, f"applies to --ergometer {other} only, not {ergometer}")
+
+
+def rowing_spec(args):
+    from fesmsk.studies.specs import RowingSpec  # noqa: PLC0415
+    kw = _given(args, "preset", "fes_strength", "passive")
+    return RowingSpec(fatigue=bool(getattr(args, "fatigue", False)),
+                      fit_stretcher=bool(getattr(args, "fit_stretcher", False)), **kw)
+
+
+def rowing_run(args):
+    """:class:`RowingRun` of ``fesmsk simulate --ergometer rowing``'s flags."""
+    from fesmsk.studies.specs import ROWING_LAWS, RowingControllerSpec, RowingRun  # noqa
+    refuse_other_ergometer(args, CYCLING_ONLY, "rowing")
+    law = getattr(args, "controller", None) or "constant"
+    if law not in ROWING_LAWS:
+        raise InputError("--controller", law, f"for rowing one of {', '.join(ROWING_LAWS)}")
+    ctrl = RowingControllerSpec(law=law, **_given(
+        args, "activation", "stroke_rate_spm", "attractor_variant", "attractor_gains",
+        "arm_peak_force_n", "arm_pull_s", rename={"arm_peak_force_n": "arm_peak_force_N"}))
+    return RowingRun(subject=subject_spec(args), ergometer=rowing_spec(args), controller=ctrl,
+                     **_given(args, "duration_s", "max_step_s"))
+
+
+def stroke_study(args):
+    """:class:`StrokeStudy` of ``fesmsk optimise --ergometer rowing``'s flags."""
+    from fesmsk.studies.specs import StrokeStudy  # noqa: PLC0415
+    refuse_other_ergometer(args, CYCLING_ONLY, "rowing")
+    return StrokeStudy(subject=subject_spec(args), duration_s=args.duration_s,
+                       ergometer=rowing_spec(args), **_given(
+                           args, "stroke_rate_spm", "seat_travel_m", "stim_frequency_hz",
+                           "catch_offset_m", "arm_weight", "max_iter"))

@@ -52,10 +52,12 @@ def register(subparsers) -> None:
     o = p.add_argument_group("problem")
     o.add_argument("--duration-s", type=number(hi=600.0, above=0.0, unit="s"), required=True,
                    help="horizon T (s, at most 600)")
-    o.add_argument("--cadence-rad-s", type=number(0.0, 30.0, "rad/s"), default=4.4)
-    o.add_argument("--power-w", type=number(0.0, 2000.0, "W"), default=20.0,
-                   help="power target (viscous load power; tracked with --power-weight > 0)")
-    o.add_argument("--power-weight", type=number(0.0, 1e6), default=0.0,
+    o.add_argument("--cadence-rad-s", type=number(0.0, 30.0, "rad/s"), default=None,
+                   help="target mean cadence (default 4.4 rad/s, Coelho 2025)")
+    o.add_argument("--power-w", type=number(0.0, 2000.0, "W"), default=None,
+                   help="power target (viscous load power; tracked with --power-weight > 0; "
+                        "default 20 W, Coelho 2025)")
+    o.add_argument("--power-weight", type=number(0.0, 1e6), default=None,
                    help="weight of ((P_mean - P*)/P*)^2 (default 0: Coelho eq. 7 as printed)")
     o.add_argument("--frequency-hz", type=number(1.0, 100.0, "Hz"), default=35.0)
     o.add_argument("--initial-cadence-rad-s", type=number(-30.0, 30.0, "rad/s"), default=None,

@@ -28,10 +28,13 @@ def register(subparsers) -> None:
 
 
 def _reporters():
+    from fesmsk._commands._rowing import report_rowing, report_stroke
     from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
     return {"cycling-run": ("simulate", report_cycling),
-            "predictive-study": ("optimise", report_predictive)}
+            "predictive-study": ("optimise", report_predictive),
+            "rowing-run": ("simulate", report_rowing),
+            "stroke-study": ("optimise", report_stroke)}
 
 
 def _run(args) -> int:

@@ -86,11 +86,9 @@ from fesmsk.studies.cycling_run import geometry_summary  # noqa: E402,F401  (mov
 def run(args) -> int:
     if getattr(args, "ergometer", "cycle") == "rowing":   # tune runs its best without the flag
         from fesmsk._commands._rowing import run as run_rowing
-        args.controller = args.controller or "constant"
         return run_rowing(args)
     from fesmsk._commands._rowing import ROWING_ONLY
     from fesmsk.errors import InputError
-    args.controller = args.controller or "pi"
     if args.controller in ROWING_ONLY:
         raise InputError("--controller", args.controller, "is a rowing controller (add "
                          "--ergometer rowing); cycling: open, pi, pid, fuzzy, oscillator, rst")

@@ -18,7 +18,9 @@ The building blocks:
 * :class:`ReferenceSpec` - the cadence reference profile.
 
 Top-level specs (registered with :func:`fesmsk.io.specs.spec_type`): :class:`CyclingRun`
-(``fesmsk simulate``), :class:`PredictiveStudy` (``fesmsk optimise``).
+(``fesmsk simulate``), :class:`PredictiveStudy` (``fesmsk optimise``), :class:`RowingRun`
+(``fesmsk simulate --ergometer rowing``), :class:`StrokeStudy` (``fesmsk optimise
+--ergometer rowing``).
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ from fesmsk.errors import InputError, check_range
 from fesmsk.io.specs import spec_type
 
 __all__ = ["SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
-           "CyclingRun", "PredictiveStudy", "CONTROLLER_LAWS", "DISTURBANCE_KINDS"]
+           "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
+           "StrokeStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: disturbance kind -> default value (Ramos 2017 sec. 4.3)
@@ -343,3 +346,106 @@ class PredictiveStudy:
         solve raises :class:`~fesmsk.errors.SolverError` with IPOPT's status)."""
         from fesmsk.studies.predictive import run_predictive_study  # noqa: PLC0415
         return run_predictive_study(self, progress=progress)
+
+
+@dataclass(frozen=True)
+class RowingSpec:
+    """The rowing ergometer and plant model (Ramos 2017 ch. 6; docs/rowing.md): a shipped
+    ``preset``, FES strength (fraction of F_max at the largest pulse), passive joints, Ramos
+    2017 first-order fatigue (eq. 4.2-4.3) and ``fit_stretcher`` (the foot stretcher moved so
+    that the catch is at Ramos's 113.461° knee flexion)."""
+
+    preset: str = "ramos2017_rowing"
+    fes_strength: float = 1.0
+    passive: Literal["silder2007", "riener1999", "hill", "none"] = "silder2007"
+    fatigue: bool = False
+    fit_stretcher: bool = False
+
+    def __post_init__(self):
+        if not 0.0 < self.fes_strength <= 1.0:
+            raise InputError("fes_strength", self.fes_strength, "must be in (0, 1]")
+
+
+ROWING_LAWS = ("constant", "pd", "fuzzy", "attractor")
+
+
+@dataclass(frozen=True)
+class RowingControllerSpec:
+    """An FES-rowing controller (Ramos 2017 ch. 6) on the Catch -> Drive -> Handle Pull ->
+    Recovery state machine: ``constant`` activation, ``pd`` (Davoodi & Andrews 2003),
+    per-phase ``fuzzy``, or ``attractor`` dynamics.
+
+    The attractor family's default is the variant verified on fesmsk's plant: ``att_osc``
+    with the gains re-tuned by GA on it (``attractor_gains`` None = ``fesmsk`` for the
+    re-tuned variants att and att_osc, else ``ramos2017``; att_osc re-tuned rows 24.0
+    strokes/min without a stall, docs/rowing.md); Ramos's printed Table 6.3 is the named
+    preset ``attractor_gains="ramos2017"`` (on fesmsk's plant ATT rows 13.4 strokes/min and
+    ATT+OSC stalls). ``stroke_rate_spm``: constant/pd pacing, or the attractor's Hopf frequency."""
+
+    law: Literal["constant", "pd", "fuzzy", "attractor"] = "constant"
+    activation: float = 0.5
+    stroke_rate_spm: float | None = None
+    attractor_variant: Literal["att", "att_amp", "att_osc", "att_osc_amp"] = "att_osc"
+    attractor_gains: Literal["ramos2017", "fesmsk"] | None = None
+    arm_peak_force_N: float = 150.0
+    arm_pull_s: float = 0.6
+
+    def __post_init__(self):
+        check_range("activation", self.activation, 0.0, 1.0)
+        _opt_range("stroke_rate_spm", self.stroke_rate_spm, 1.0, 60.0, "strokes/min")
+        check_range("arm_peak_force_N", self.arm_peak_force_N, 0.0, 2000.0, "N")
+        check_range("arm_pull_s", self.arm_pull_s, 0.05, 10.0, "s")
+
+
+@spec_type("rowing-run")
+@dataclass(frozen=True)
+class RowingRun:
+    """A closed-loop FES-rowing simulation (``fesmsk simulate --ergometer rowing``)."""
+
+    subject: SubjectSpec
+    ergometer: RowingSpec = field(default_factory=RowingSpec)
+    controller: RowingControllerSpec = field(default_factory=RowingControllerSpec)
+    duration_s: float = 10.0
+    max_step_s: float = 5e-4
+
+    def __post_init__(self):
+        check_range("duration_s", self.duration_s, 0.1, 3600.0, "s")
+        check_range("max_step_s", self.max_step_s, 1e-6, 5e-3, "s")
+
+    def run(self, progress: bool = False):
+        from fesmsk.studies.rowing_run import run_rowing_spec  # noqa: PLC0415
+        return run_rowing_spec(self, progress=progress)
+
+
+@spec_type("stroke-study")
+@dataclass(frozen=True)
+class StrokeStudy:
+    """The periodic FES-rowing stroke OCP (``fesmsk optimise --ergometer rowing``): one stroke
+    at ``stroke_rate_spm`` with ``seat_travel_m`` of seat travel, minimising seat tracking +
+    effort (+ fatigue with the plant's fatigue) + ``arm_weight`` x arm effort, one amplitude per
+    pulse at ``stim_frequency_hz``; the optimum repeated over ``duration_s``."""
+
+    subject: SubjectSpec
+    duration_s: float
+    ergometer: RowingSpec = field(default_factory=RowingSpec)
+    stroke_rate_spm: float = 24.0
+    seat_travel_m: float = 0.30
+    stim_frequency_hz: float = 50.0
+    catch_offset_m: float = 0.02
+    arm_weight: float = 10.0
+    max_iter: int = 1000
+
+    def __post_init__(self):
+        check_range("stroke_rate_spm", self.stroke_rate_spm, 5.0, 40.0, "strokes/min")
+        check_range("seat_travel_m", self.seat_travel_m, 0.05, 0.5, "m")
+        check_range("stim_frequency_hz", self.stim_frequency_hz, 10.0, 100.0, "Hz")
+        check_range("catch_offset_m", self.catch_offset_m, 0.0, 0.3, "m")
+        check_range("arm_weight", self.arm_weight, 0.0, 1e3)
+        check_range("max_iter", self.max_iter, 1, 100000)
+        period = 60.0 / self.stroke_rate_spm
+        check_range("duration_s", self.duration_s, period - 0.5 / self.stim_frequency_hz,
+                    3600.0, "s (at least one stroke)")
+
+    def run(self, progress: bool = False):
+        from fesmsk.studies.rowing_run import run_stroke_study  # noqa: PLC0415
+        return run_stroke_study(self, progress=progress)
