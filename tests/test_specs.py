@@ -19,7 +19,8 @@ from fesmsk.cli import main
 from fesmsk.errors import InputError
 from fesmsk.io.specs import dumps, from_json, loads, read_spec, registered, to_json
 from fesmsk.studies.specs import (ControllerSpec, CycleSpec, CyclingRun, PredictiveStudy,
-                                  ReferenceSpec, SubjectSpec)
+                                  ReferenceSpec, RowingControllerSpec, RowingRun, RowingSpec,
+                                  StrokeStudy, SubjectSpec)
 
 SUBJECT = SubjectSpec(height_m=1.75, mass_kg=70.0, sex="male")
 
@@ -61,18 +62,33 @@ PREDICTIVE = [
 ]
 
 
-@pytest.mark.parametrize("spec", PREDICTIVE)
+ROWING = [
+    RowingRun(subject=SUBJECT),
+    RowingRun(subject=SUBJECT, duration_s=30.0,
+              ergometer=RowingSpec(fes_strength=0.5, fatigue=True, fit_stretcher=True),
+              controller=RowingControllerSpec(law="attractor", attractor_variant="att",
+                                              attractor_gains="ramos2017",
+                                              stroke_rate_spm=20.0)),
+    StrokeStudy(subject=SUBJECT, duration_s=10.0),
+    StrokeStudy(subject=SUBJECT, duration_s=5.0, stroke_rate_spm=20.0, seat_travel_m=0.25,
+                ergometer=RowingSpec(passive="none"), arm_weight=1.0, max_iter=30),
+]
+
+
+@pytest.mark.parametrize("spec", PREDICTIVE + ROWING)
 def test_predictive_round_trip(spec):
     assert from_json(to_json(spec)) == spec
     assert loads(dumps(spec)) == spec
-    assert json.loads(dumps(spec))["kind"] == "predictive-study"
+    kind = {PredictiveStudy: "predictive-study", RowingRun: "rowing-run",
+            StrokeStudy: "stroke-study"}[type(spec)]
+    assert json.loads(dumps(spec))["kind"] == kind
 
 
 def test_every_registered_kind_round_trips():
     """Each registered top-level spec type has a round-trip case above or here."""
     kinds = registered()
     assert "cycling-run" in kinds
-    covered = {"cycling-run", "predictive-study"}
+    covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study"}
     assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
 
 
@@ -203,7 +219,7 @@ def test_run_bad_spec_one_line(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
-TIMING_KEYS = {"build_s", "wall_s", "guess_s", "solve_s", "elapsed_s"}
+TIMING_KEYS = {"build_s", "wall_s", "guess_s", "solve_s", "elapsed_s", "formulation_s"}
 
 
 def _without_timings(x):
@@ -232,3 +248,80 @@ def test_optimise_rerun_reproduces(tmp_path):
     assert sa["ipopt_status" if "ipopt_status" in sa else "status"] == \
         sb["ipopt_status" if "ipopt_status" in sb else "status"]
     assert _without_timings(sa) == _without_timings(sb)
+
+
+ROW = ["--ergometer", "rowing", "--height-m", "1.80", "--mass-kg", "75", "--sex", "male"]
+
+
+def test_rowing_simulate_rerun_reproduces(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["simulate", *ROW, "--controller", "pd", "--activation", "0.6",
+                 "--duration-s", "2", "--no-progress", "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert isinstance(spec, RowingRun) and spec.controller.law == "pd"
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--no-progress"]) == 0
+    ha, ra = _numbers_mixed(a / "trajectory.csv")
+    hb, rb = _numbers_mixed(b / "trajectory.csv")
+    assert ha == hb and ra == rb and len(ra) > 100
+    assert json.loads((a / "summary.json").read_text()) == \
+        json.loads((b / "summary.json").read_text())
+
+
+def test_stroke_rerun_reproduces(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["optimise", *ROW, "--stroke-rate-spm", "24", "--seat-travel-m", "0.30",
+                 "--duration-s", "2.5", "--no-progress", "--out", str(a)]) == 0
+    assert isinstance(read_spec(a / "spec.json"), StrokeStudy)
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--no-progress"]) == 0
+    ha, ra = _numbers_mixed(a / "trajectory.csv")
+    hb, rb = _numbers_mixed(b / "trajectory.csv")
+    assert ha == hb and len(ra) == len(rb) > 50
+    for x, y in zip(ra, rb):
+        assert all(u == v if isinstance(u, str) else abs(u - v) <= 1e-9 * max(1.0, abs(u))
+                   for u, v in zip(x, y))
+    sa = json.loads((a / "summary.json").read_text())
+    sb = json.loads((b / "summary.json").read_text())
+    assert sa["ipopt_status"] == sb["ipopt_status"] == "Solve_Succeeded"
+    assert _without_timings(sa) == _without_timings(sb)
+
+
+def _numbers_mixed(path):
+    with open(path, newline="") as fh:
+        rows = list(csv.reader(fh))
+
+    def num(x):
+        try:
+            return float(x)
+        except ValueError:
+            return x
+    return rows[0], [[num(x) for x in r] for r in rows[1:]]
+
+
+def test_attractor_default_rows(tmp_path):
+    """Good defaults: the family name alone gives the verified variant (att_osc, fesmsk's
+    re-tuned gains): >= 20 strokes/min without a stall over 30 s (docs/rowing.md; Ramos's
+    printed Table 6.3 rows 13.4 (ATT) or stalls (ATT+OSC) on this plant)."""
+    out = tmp_path / "att"
+    assert main(["simulate", *ROW, "--controller", "attractor", "--duration-s", "30",
+                 "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["attractor_gains"] == "fesmsk"
+    assert read_spec(out / "spec.json").controller.attractor_variant == "att_osc"
+    m = s["metrics"]
+    assert m["strokes_per_min"] >= 20.0 and m["stalls"] == 0, m
+
+
+@pytest.mark.parametrize("argv,flag", [
+    (["simulate", *ROW, "--cadence-rpm", "30", "--duration-s", "1"], "--cadence-rpm"),
+    (["simulate", *ROW, "--controller-preset", "qhg-pi"], "--controller-preset"),
+    (["optimise", *ROW, "--duration-s", "5", "--cadence-rad-s", "3"], "--cadence-rad-s"),
+    (["simulate", "--height-m", "1.8", "--mass-kg", "75", "--sex", "male", "--duration-s", "1",
+      "--cadence-rpm", "30", "--activation", "0.5"], "--activation"),
+    (["optimise", "--height-m", "1.8", "--mass-kg", "75", "--sex", "male", "--duration-s", "1",
+      "--seat-travel-m", "0.3"], "--seat-travel-m"),
+])
+def test_other_ergometer_flags_refused(tmp_path, capsys, argv, flag):
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"error: {flag} = ") and "applies to" in err[0]
+    assert not (tmp_path / "o").exists()
