@@ -155,7 +155,7 @@ def seat_study():
 def rowing():
     from fesmsk.anthropometry import Subject
     from fesmsk.errors import SolverError
-    from fesmsk.ocp.predictive.rowing import solve_stroke, stroke_ocp_plant
+    from fesmsk.studies.rowing_stroke import solve_stroke, stroke_ocp_plant
 
     t0 = time.perf_counter()    # as benchmarks/rowing.py --ocp --guesses tracking
     plant = stroke_ocp_plant(Subject(1.80, 75.0, "male"))

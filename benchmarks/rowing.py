@@ -64,7 +64,7 @@ def main(argv=None) -> int:
           f"realtime_factor={wall / args.seconds:.3f} wall_s={wall:.2f}", flush=True)
     if args.ocp:
         from fesmsk.errors import SolverError
-        from fesmsk.ocp.predictive.rowing import solve_stroke, stroke_ocp_plant
+        from fesmsk.studies.rowing_stroke import solve_stroke, stroke_ocp_plant
 
         t0 = time.perf_counter()
         ocp_plant = stroke_ocp_plant(Subject(1.80, 75.0, "male"))

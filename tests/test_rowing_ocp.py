@@ -28,8 +28,8 @@ from fesmsk.ocp.predictive import goals as G
 from fesmsk.cli import main
 from fesmsk.io.opensim import read_mot
 from fesmsk.ocp.ipopt import SUCCESS_STATUSES
-from fesmsk.ocp.predictive.rowing import (MUSCLE_GROUPS, TRAVEL_TOLERANCE_REL, WORK,
-                                          build_stroke_problem, replay_stroke, seat_reference,
+from fesmsk.ocp.predictive.rowing import MUSCLE_GROUPS, TRAVEL_TOLERANCE_REL, WORK
+from fesmsk.studies.rowing_stroke import (build_stroke_problem, replay_stroke, seat_reference,
                                           solve_stroke, stroke_ocp_plant)
 from fesmsk.studies.rowing import rowing_plant
 

@@ -26,9 +26,7 @@ def subject_summary(args) -> dict:
             "table": args.table}
 
 
-#: accepted ranges of the cycle seat flags (SI; the geometry's own feasibility check follows)
-SEAT_RANGES = {"seat_x_m": (0.0, 2.0, "m"), "seat_y_m": (-1.0, 2.0, "m"),
-               "crank_length_m": (0.05, 0.4, "m"), "trunk_rad": (0.0, 3.1416, "rad")}
+from fesmsk.studies.specs import SEAT_RANGES  # noqa: E402  (the spec's table, one copy)
 
 
 def seat_number(dest: str):

@@ -39,7 +39,8 @@ def _reporters():
 
 def _run(args) -> int:
     from fesmsk.io.outset import OutputSet
-    from fesmsk.io.specs import kind_of, read_spec
+    from fesmsk.io.specs import kind_of
+    from fesmsk.studies.specs import read_spec
 
     spec = read_spec(args.spec)
     command, report = _reporters()[kind_of(spec)]

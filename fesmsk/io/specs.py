@@ -50,8 +50,9 @@ def spec_type(kind: str):
 
 
 def registered() -> dict[str, type]:
-    """The registered spec kinds (kind -> class)."""
-    _import_specs()
+    """The registered spec kinds (kind -> class): those of every module imported so far
+    (the study specs register on ``import fesmsk.studies.specs``, which re-exports
+    :func:`read_spec` and :func:`from_json` so that its kinds are always known)."""
     return dict(_TYPES)
 
 
@@ -60,10 +61,6 @@ def kind_of(spec) -> str:
         return _KIND_OF[type(spec)]
     except KeyError:
         raise TypeError(f"{type(spec).__name__} is not a registered spec") from None
-
-
-def _import_specs() -> None:
-    import fesmsk.studies.specs  # noqa: F401,PLC0415  (registers the study specs)
 
 
 # -- encoding -----------------------------------------------------------------------------
@@ -227,7 +224,6 @@ def decode_dataclass(cls, value, where: str):
 
 def from_json(doc) -> Any:
     """The spec of a JSON document written by :func:`to_json` (checked as described above)."""
-    _import_specs()
     if not isinstance(doc, dict):
         raise InputError("spec", type(doc).__name__, "must be a JSON object")
     if doc.get("format") != SPEC_FORMAT:

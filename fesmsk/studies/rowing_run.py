@@ -67,7 +67,7 @@ def rowing_run_plant(subject_spec, erg, ocp: bool = False):
     kw = dict(preset=erg.preset, fes_strength=erg.fes_strength, passive=erg.passive,
               params=ident, fatigue=_fatigue(erg), fit_stretcher=erg.fit_stretcher)
     if ocp:
-        from fesmsk.ocp.predictive.rowing import stroke_ocp_plant  # noqa: PLC0415
+        from fesmsk.studies.rowing_stroke import stroke_ocp_plant  # noqa: PLC0415
         return _plant(lambda: stroke_ocp_plant(subject, **kw), erg), subject, ident
     return _plant(lambda: rowing_plant(subject, **kw), erg), subject, ident
 
@@ -228,7 +228,7 @@ class StrokeStudyResult:
         return self.result.metrics
 
     def summary(self, cols) -> dict:
-        from fesmsk.ocp.predictive.rowing import OCP_SMOOTHING  # noqa: PLC0415
+        from fesmsk.studies.rowing_stroke import OCP_SMOOTHING  # noqa: PLC0415
         s, erg = self.spec, self.spec.ergometer
         f, sol, m = self.result.formulation, self.result.solution, self.result.metrics
         handle = sol.states["handle"]
@@ -293,7 +293,7 @@ def run_stroke_study(study, progress: bool = False) -> StrokeStudyResult:
     :class:`~fesmsk.errors.SolverError` with its status) and replay the optimum forward."""
     import numpy as np  # noqa: PLC0415
 
-    from fesmsk.ocp.predictive.rowing import replay_stroke, solve_stroke  # noqa: PLC0415
+    from fesmsk.studies.rowing_stroke import replay_stroke, solve_stroke  # noqa: PLC0415
     plant, subject, _ = rowing_run_plant(study.subject, study.ergometer, ocp=True)
     res = solve_stroke(plant, study.stroke_rate_spm, study.seat_travel_m,
                        frequency_hz=study.stim_frequency_hz, max_iter=study.max_iter,

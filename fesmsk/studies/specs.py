@@ -41,6 +41,12 @@ CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70}
 
 
+#: accepted ranges of the cycle seat fields (SI; the geometry's own feasibility check follows);
+#: the command line's seat flags use the same table
+SEAT_RANGES = {"seat_x_m": (0.0, 2.0, "m"), "seat_y_m": (-1.0, 2.0, "m"),
+               "crank_length_m": (0.05, 0.4, "m"), "trunk_rad": (0.0, 3.1416, "rad")}
+
+
 def _opt_range(name, value, lo, hi, unit=""):
     if value is not None:
         check_range(name, value, lo, hi, unit)
@@ -133,7 +139,6 @@ class CycleSpec:
     fes_strength: float | None = None
 
     def __post_init__(self):
-        from fesmsk._commands._args import SEAT_RANGES  # noqa: PLC0415  (one table of ranges)
         for n, (lo, hi, unit) in SEAT_RANGES.items():
             _opt_range(n, getattr(self, n), lo, hi, unit)
         _opt_range("coulomb_Nm", self.coulomb_Nm, 0.0, 50.0, "N·m")
@@ -449,3 +454,8 @@ class StrokeStudy:
     def run(self, progress: bool = False):
         from fesmsk.studies.rowing_run import run_stroke_study  # noqa: PLC0415
         return run_stroke_study(self, progress=progress)
+
+
+# the codec, with every kind above registered (import from here to read any study spec)
+from fesmsk.io.specs import (dumps, from_json, loads, read_spec, to_json,  # noqa: E402,F401
+                             write_spec)

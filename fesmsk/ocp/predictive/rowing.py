@@ -19,21 +19,16 @@ rate with the least effort, the stroke repeating itself (a limit cycle):
 with s_0 = ``seat_min_m`` + ``catch_offset_m`` (the catch just off the front stop). Every
 muscle is pulsed at every interval (a zero amplitude is a sub-threshold pulse), so the
 calcium is the train's periodic steady state (60-pulse pre-roll). The reference is a target,
-not a constraint: the optimum reports the achieved travel and rate. The guess is a forward
-simulation on the same plant (:func:`tracking_guess`, default): fesmsk's PD tracking law of
-s_ref (:class:`fesmsk.control.rowing_laws.SeatTrackingLaw`, every muscle pulsed at every
-interval as in the OCP, no arm pull) run for ``GUESS_PERIODS`` = 3 strokes from s_ref(0) with
-straight arms (:func:`_state_at_seat`); its third stroke, sampled at the pulse instants (no
-time scaling), is the guess. The older guess
-(``guess="fsc"``, :func:`simulation_guess`: the constant-activation FSC paced at the target
-rate, its last stroke time-scaled onto the nodes) is kept as the benchmark's baseline: it
-starts IPOPT at a primal infeasibility of 121 (vs 3.7) and takes 251 iterations instead of 23
-to the same optimum (docs/rowing.md).
+not a constraint: the optimum reports the achieved travel and rate. The guess is given by
+the caller (arrays, or a callable of the problem's sizes): the forward-simulated guesses, the
+OCP's softened plant and the replay of the optimum are in :mod:`fesmsk.studies.rowing_stroke`,
+since this module only formulates and solves (docs/architecture.md).
 
 **What the OCP smooths (OCP-only, documented choice).** The OCP runs on the same compiled
 plant family (:func:`fesmsk.plants.compile_plant` of a :class:`RowingPlantSpec`), with the
 ergometer's contact elements softened through the spec's own parameters
-(:data:`OCP_SMOOTHING`, :func:`stroke_ocp_plant`): rail, handle and straight-arm stops
+(``OCP_SMOOTHING``, ``stroke_ocp_plant`` of fesmsk.studies.rowing_stroke): rail, handle and
+straight-arm stops
 k = 2e6 N/m² instead of 2e7 (k z²: 200 N instead of 2000 N at z = 1 cm), and the one-way
 clutch's slip gain 0.1 N·m·s/rad with ε = 2 rad/s instead of 1.0 and 0.5 rad/s (handle time
 constant m_h r_s²/k_c ≈ 15 ms instead of 1.5 ms). Why: with the simulator's values the handle
@@ -46,7 +41,8 @@ interval) converges (Solve_Succeeded, docs/rowing.md). The seat is bounded to th
 weighted out (w_arm = 10), so the stimulated legs row. Nothing else changes: muscles, Ding
 force, passive joints, seat dynamics, arm link and flywheel are the simulator's, and the
 forward simulator integrates the same softened plant when the optimum is replayed
-(:func:`replay_stroke`, the independent check). The stroke period is fixed (T = N/f,
+(:func:`fesmsk.studies.rowing_stroke.replay_stroke`, the independent check). The stroke
+period is fixed (T = N/f,
 N = round(f · 60/spm)), not a free final time; left and right legs have their own controls.
 """
 
@@ -62,11 +58,9 @@ from fesmsk.errors import InputError, check_range
 from fesmsk.ocp.predictive import goals as G
 from fesmsk.ocp.predictive.formulation import Formulation
 
-__all__ = ["build_stroke_problem", "simulation_guess", "tracking_guess", "GUESS_KINDS",
-           "ROWING_WEIGHTS", "seat_reference",
-           "OCP_SMOOTHING", "ocp_spec_kwargs", "stroke_ocp_plant", "StrokeResult",
-           "solve_stroke", "stroke_metrics", "replay_stroke", "MUSCLE_GROUPS",
-           "TRAVEL_TOLERANCE_REL", "PERIOD_TOLERANCE_REL"]
+__all__ = ["build_stroke_problem", "ROWING_WEIGHTS", "seat_reference", "StrokeResult",
+           "solve_stroke", "stroke_metrics", "MUSCLE_GROUPS", "TRAVEL_TOLERANCE_REL",
+           "PERIOD_TOLERANCE_REL", "WORK", "PREROLL_PULSES"]
 
 #: w_arm = 10 penalises the voluntary arm pull out of the optimum (mean |F_arm| ≈ 0.1 N), so the
 #: stimulated legs row; with 0.1 the arms did ~70 J of the stroke's work (docs/rowing.md)
@@ -75,17 +69,7 @@ __all__ = ["build_stroke_problem", "simulation_guess", "tracking_guess", "GUESS_
 #: did not converge in 500 (docs/rowing.md)
 ROWING_WEIGHTS = {"track": 1e2, "effort": 1.0, "arm": 10.0, "fatigue": 1.0}
 PREROLL_PULSES = 60
-#: constant activations of the FSC guess simulation, tried in order until it completes two
-#: strokes
-GUESS_ACTIVATIONS = (0.5, 0.75)
-#: strokes the tracking guess simulates; the last one is the guess (the second is not yet
-#: periodic: 133 instead of 23 iterations)
-GUESS_PERIODS = 3
-GUESS_KINDS = ("tracking", "fsc")
 WORK = ("work_J", "arm_work_J", "drag_work_J", "clutch_loss_J")
-#: OCP-only softening of the ergometer's contact elements (module docstring)
-OCP_SMOOTHING = {"stop_stiffness_N_per_m2": 2e6, "clutch_gain_Nms": 0.1,
-                 "clutch_smoothing_rad_s": 2.0}
 #: Ramos 2017's stimulated groups: quadriceps = rect_fem + vasti, hamstrings = hamstrings +
 #: bifemsh (both legs)
 MUSCLE_GROUPS = {"quadriceps": ("rect_fem", "vasti"), "hamstrings": ("hamstrings", "bifemsh")}
@@ -93,35 +77,6 @@ MUSCLE_GROUPS = {"quadriceps": ("rect_fem", "vasti"), "hamstrings": ("hamstrings
 #: whole number of pulse intervals)
 TRAVEL_TOLERANCE_REL = 0.05
 PERIOD_TOLERANCE_REL = 0.02
-
-
-def ocp_spec_kwargs(smoothing: dict | None = None) -> dict:
-    """``RowingPlantSpec`` keyword arguments of the OCP's softened contact elements
-    (:data:`OCP_SMOOTHING` updated by ``smoothing``); pass them to
-    :func:`fesmsk.studies.rowing.rowing_plant`."""
-    from fesmsk.ergometers.rowing_drivetrain import (ArmLink, ChainFlywheel,  # noqa: PLC0415
-                                                     RailStops)
-
-    sm = dict(OCP_SMOOTHING)
-    for k, v in (smoothing or {}).items():
-        if k not in sm:
-            raise InputError("smoothing", k, f"keys: {', '.join(sm)}")
-        sm[k] = float(v)
-    k = sm["stop_stiffness_N_per_m2"]
-    return {"stops": RailStops(k), "handle_stops": RailStops(k),
-            "arm": ArmLink(stop_stiffness_N_per_m2=k),
-            "chain": ChainFlywheel(clutch_gain_Nms=sm["clutch_gain_Nms"],
-                                   clutch_smoothing_rad_s=sm["clutch_smoothing_rad_s"])}
-
-
-def stroke_ocp_plant(subject, preset: str = "ramos2017_rowing", fes_strength: float = 1.0,
-                     smoothing: dict | None = None, **spec_kwargs):
-    """The compiled rowing plant of the stroke OCP: :func:`fesmsk.studies.rowing.rowing_plant`
-    with the softened contact elements of :func:`ocp_spec_kwargs`."""
-    from fesmsk.studies.rowing import rowing_plant  # noqa: PLC0415
-
-    return rowing_plant(subject, preset=preset, fes_strength=fes_strength,
-                        **{**ocp_spec_kwargs(smoothing), **spec_kwargs})
 
 
 def seat_reference(t_s, period_s: float, s0_m: float, travel_m: float):
@@ -149,114 +104,13 @@ def _bounds(plant, seat_margin_m: float = 0.005):
     return lo, hi, sc
 
 
-def simulation_guess(plant, stroke_rate_spm: float, n_intervals: int, activation: float = 0.5,
-                     strokes: int = 4):
-    """(X (N+1, nx), P (N, n_controls)) from a forward simulation of the paced FSC: its last
-    complete stroke (Drive start to Drive start), time-scaled onto N pulse intervals."""
-    from fesmsk.studies.rowing import rowing_program, run_rowing  # noqa: PLC0415
-
-    T = 60.0 / stroke_rate_spm
-    prog = rowing_program(plant, "constant", activation=activation,
-                          stroke_rate_spm=stroke_rate_spm)
-    traj = run_rowing(plant, prog, strokes * T + 1.0, output_dt_s=0.005)
-    starts = prog.fsm.drive_starts_s
-    if len(starts) < 2:
-        raise InputError("guess", len(starts), "the forward simulation completed fewer than "
-                         "two strokes; raise the activation")
-    t0, t1 = starts[-2], starts[-1]
-    tn = t0 + (t1 - t0) * np.arange(n_intervals + 1) / n_intervals
-    X = np.column_stack([np.interp(tn, traj.t_s, traj.states[n]) for n in plant.state_names])
-    for n in WORK:
-        i = plant.state_index(n)
-        X[:, i] -= X[0, i]
-    pl = traj.pulses
-    tk = tn[:-1]
-    rho = plant.controls_of_widths(pl.width_s)
-    P = np.column_stack([np.interp(tk, pl.t_s, rho[:, j]) for j in range(len(plant.muscles))])
-    log = prog.log_arrays()
-    arm = np.interp(tk, log["t_s"], log["arm_force_N"])
-    return X, np.column_stack([P, arm])
-
-
-def _state_at_seat(plant, seat_m: float) -> np.ndarray:
-    """The plant's rest state moved to seat position ``seat_m``, the handle where the arms are
-    straight (shoulder–handle distance = arm reach), so that nothing starts in a stop."""
-    from scipy.optimize import brentq  # noqa: PLC0415
-
-    x = np.array(plant.rest_state, float)
-    x[plant.state_index("seat")] = seat_m
-    reach = plant.constants["arm_reach_m"]
-    d = plant.functions["shoulder_handle_m"]
-    i_h = plant.state_index("handle")
-    grid = np.linspace(0.0, 2.5, 251)        # d falls as the handle comes back to the chest
-    r = np.array(d.map(grid.size)(np.full(grid.size, seat_m), grid)).ravel() - reach
-    if r[0] < 0.0 or not np.any(r < 0.0):   # the arms reach the front stop: keep the rest handle
-        return x
-    j = int(np.argmax(r < 0.0))
-    x[i_h] = brentq(lambda xh: float(d(seat_m, xh)) - reach, grid[j - 1], grid[j], xtol=1e-9)
-    return x
-
-
-def tracking_guess(plant, n_intervals: int, catch_m: float, travel_m: float,
-                   frequency_hz: float = 50.0, periods: int = GUESS_PERIODS, **law_kwargs):
-    """(X (N+1, nx), P (N, n_controls)) from a forward simulation of the PD seat-tracking law
-    (:class:`~fesmsk.control.rowing_laws.SeatTrackingLaw`, ``law_kwargs`` its gains) on
-    ``plant``: its last of ``periods`` strokes of N/f seconds, states at the N+1 pulse instants
-    and the pulse amplitudes ρ of every muscle at each (the Ding-linear stimulator pulses every
-    muscle, width p_d0 for a zero intensity, as the OCP does); no arm pull."""
-    from fesmsk.control.rowing_laws import SeatTrackingLaw  # noqa: PLC0415
-    from fesmsk.control.rowing_loop import ArmPullProfile, RowingClosedLoop  # noqa: PLC0415
-    from fesmsk.control.rowing_stroke import thresholds_of_plant  # noqa: PLC0415
-    from fesmsk.control.stimulator import DingLinearStimulator  # noqa: PLC0415
-    from fesmsk.studies.rowing import run_rowing  # noqa: PLC0415
-
-    h = 1.0 / frequency_hz
-    T = n_intervals * h
-    if int(periods) < 1:
-        raise InputError("periods", periods, "must be >= 1")
-    law = SeatTrackingLaw(T, catch_m, travel_m, ts_s=h, **law_kwargs)
-    prog = RowingClosedLoop(plant, law, DingLinearStimulator(frequency_hz=frequency_hz),
-                            thresholds_of_plant(plant), arm=ArmPullProfile(peak_force_N=0.0))
-    traj = run_rowing(plant, prog, int(periods) * T + 0.5 * h, output_dt_s=h,
-                      initial_state=_state_at_seat(plant, catch_m))
-    t_start = (int(periods) - 1) * T
-    tn = t_start + h * np.arange(n_intervals + 1)
-    X = np.column_stack([np.interp(tn, traj.t_s, traj.states[n]) for n in plant.state_names])
-    for n in WORK:
-        i = plant.state_index(n)
-        X[:, i] -= X[0, i]
-    pl = traj.pulses
-    rho = plant.controls_of_widths(pl.width_s)
-    k = np.searchsorted(pl.t_s, tn[:-1] - 1e-9)          # the pulse at each node
-    if k.size and k[-1] >= pl.t_s.size:
-        raise InputError("guess", pl.t_s.size, "the tracking simulation ended early")
-    P = np.column_stack([rho[k], np.zeros(n_intervals)])
-    _periodic_fatigue(plant, X, P)
-    return X, P
-
-
-def _periodic_fatigue(plant, X, P) -> None:
-    """Set the guess's fatigue states (if any) to the stroke's periodic level: with the mean
-    drive ū = mean(A/A_ref) over the stroke, eq. 4.2's balance (1 − f) ū/T_f = f/T_r gives
-    f* = ū T_r / (ū T_r + T_f) (three simulated strokes are far from it: T_f = 30 s)."""
-    fat = getattr(plant.spec, "fatigue", None)
-    if fat is None:
-        return
-    nm = len(plant.muscles)
-    N = P.shape[0]
-    A = np.array(plant.input.map(N)(X[:N].T, P.T))[:nm]
-    u = (A / np.asarray(plant.input_scale[:nm], float)[:, None]).mean(axis=1)
-    for i, m in enumerate(plant.muscles):
-        ub = u[i] * fat.t_recovery_s
-        X[:, plant.state_index(f"fatigue_{m}")] = ub / (ub + fat.t_fatigue_s)
-
-
 def build_stroke_problem(plant, stroke_rate_spm: float = 20.0, seat_travel_m: float = 0.30, *,
                          frequency_hz: float = 50.0, catch_offset_m: float = 0.02,
-                         weights: dict | None = None, guess="tracking",
+                         weights: dict | None = None, guess=None,
                          seat_margin_m: float = 0.005) -> Formulation:
-    """Formulation of the periodic stroke (module docstring). ``guess``: ``'tracking'``
-    (:func:`tracking_guess`), ``'fsc'`` (:func:`simulation_guess`) or (X, P) arrays."""
+    """Formulation of the periodic stroke (module docstring). ``guess``: (X, P) arrays, or a
+    callable ``guess(plant, n, catch_m, travel_m, frequency_hz, stroke_rate_spm) -> (X, P)``
+    (the forward-simulated guesses of :mod:`fesmsk.studies.rowing_stroke`)."""
     if getattr(plant, "kind", "") != "rowing":
         raise InputError("plant.kind", getattr(plant, "kind", None), "must be 'rowing'")
     spm = check_range("stroke_rate_spm", stroke_rate_spm, 5.0, 40.0, "strokes/min")
@@ -290,19 +144,12 @@ def build_stroke_problem(plant, stroke_rate_spm: float = 20.0, seat_travel_m: fl
                                pairs=tuple((s, s, 0.0) for s in plant.state_names
                                            if s not in WORK)))
     lo, hi, sc = _bounds(plant, check_range("seat_margin_m", seat_margin_m, 0.0, 0.05, "m"))
-    if isinstance(guess, str):
-        from fesmsk.errors import check_choice  # noqa: PLC0415
-        check_choice("guess", guess, GUESS_KINDS)
-    if guess == "tracking":
-        guess = tracking_guess(plant, n, s0, X_t, f_hz)
-    elif guess == "fsc":
-        for k, act in enumerate(GUESS_ACTIVATIONS):   # a heavier subject may stall at 0.5
-            try:
-                guess = simulation_guess(plant, spm, n, activation=act)
-                break
-            except InputError:
-                if k == len(GUESS_ACTIVATIONS) - 1:
-                    raise
+    if isinstance(guess, str) or guess is None:
+        raise InputError("guess", guess, "(X, P) arrays or a callable guess(plant, n, catch_m, "
+                         "travel_m, frequency_hz, stroke_rate_spm) -> (X, P); the simulated "
+                         "guesses are built by fesmsk.studies.rowing_stroke")
+    if callable(guess):
+        guess = guess(plant, n, s0, X_t, f_hz, spm)
     Xg, Pg = (np.asarray(a, float) for a in guess)
     if Xg.shape != (n + 1, plant.nx) or Pg.shape != (n, plant.np_):
         raise InputError("guess", (Xg.shape, Pg.shape),
@@ -395,27 +242,3 @@ def stroke_metrics(f, sol) -> dict:
         "mean_muscle_power_W": W["work_J"] / period,
         "mean_flywheel_drag_power_W": W["drag_work_J"] / period,
     }
-
-
-def replay_stroke(plant, f, sol, strokes: int = 2, max_step_s: float = 5e-4):
-    """The optimum replayed by fesmsk's forward simulator (:func:`fesmsk.sim.simulate`, RK4
-    ≤ ``max_step_s`` between pulses, calcium from zero): the optimal pulse widths p(ρ) of
-    every interval, repeated ``strokes`` times, every muscle pulsed at every interval, the
-    arm force held per interval, from the optimum's x(0). Returns the Trajectory sampled at
-    the pulse instants."""
-    from fesmsk.control.stimulation import PulseInputReplay  # noqa: PLC0415
-    from fesmsk.sim import SimulationOptions, simulate  # noqa: PLC0415
-
-    n = int(strokes)
-    if n < 1:
-        raise InputError("strokes", strokes, "must be >= 1")
-    N, h = f.n_intervals, f.interval_s
-    nm = len(plant.muscles)
-    widths = np.tile(plant.widths_of_controls(sol.U[:, :nm]), (n, 1))
-    arm = np.tile(sol.U[:, nm:], (n, 1))
-    times = h * np.arange(n * N)
-    prog = PulseInputReplay(times, widths, arm, ts_s=h)
-    opts = SimulationOptions(duration_s=n * N * h, frequency_hz=f.meta["frequency_hz"],
-                             initial_crank_rad=None, initial_state=tuple(sol.X[0]),
-                             max_step_s=max_step_s, output_dt_s=h)
-    return simulate(plant, prog, opts)
