@@ -7,8 +7,12 @@ library is cached on disk under a key of the generated source, the compiler flag
 CasADi version: the first use of a (plant, method, interval) pays the compile, every later
 process loads it in milliseconds.
 
-Modes (``FESMSK_CODEGEN`` or the ``mode`` argument): ``off`` (default: the VM), ``on``
-(compile now if not cached), ``cached`` (use a cached library if present, else the VM).
+Modes (the solver option ``codegen`` of a study spec, CLI ``--codegen``): ``off`` (the VM),
+``on`` (compile now if not cached), ``cached`` (use a cached library if present, else the VM)
+and ``auto``, the default: ``FESMSK_CODEGEN`` if that is set (the test suite sets ``off``),
+else ``on`` when a C compiler is found (``CC``, default ``cc``) and ``off`` otherwise. The
+summary of a solve records the mode used (:func:`codegen_mode` resolves ``auto``). A cold
+cache pays the compile once per (plant, method, interval): 5-40 s (benchmarks/predictive.py).
 Cache folder: ``FESMSK_CACHE_DIR``, else ``$XDG_CACHE_HOME/fesmsk/codegen``, else
 ``~/.cache/fesmsk/codegen``. Needs a C compiler (``CC``, default ``cc``).
 """
@@ -29,15 +33,24 @@ from fesmsk.errors import InputError, SolverError
 __all__ = ["MODES", "codegen_mode", "cache_dir", "compiled", "library_path", "load",
            "compile_library"]
 
-MODES = ("off", "on", "cached")
+MODES = ("off", "on", "cached", "auto")
 FLAGS = ("-O1", "-shared", "-fPIC")
 
 
 def codegen_mode(mode: str | None = None) -> str:
-    """The mode to use: ``mode`` if given, else ``FESMSK_CODEGEN``, else ``off``."""
-    m = mode if mode is not None else os.environ.get("FESMSK_CODEGEN", "off")
+    """The mode to use, ``auto`` (or None) resolved: ``FESMSK_CODEGEN`` if set, else ``on``
+    with a C compiler on the PATH, else ``off``. Returns off, on or cached."""
+    m = "auto" if mode is None else mode
     if m not in MODES:
-        raise InputError("codegen", m, f"one of {', '.join(MODES)} (FESMSK_CODEGEN)")
+        raise InputError("codegen", m, f"one of {', '.join(MODES)}")
+    if m == "auto":
+        env = os.environ.get("FESMSK_CODEGEN")
+        if env is not None:
+            if env not in MODES:
+                raise InputError("FESMSK_CODEGEN", env, f"one of {', '.join(MODES)}")
+            if env != "auto":
+                return env
+        m = "on" if shutil.which(os.environ.get("CC", "cc")) else "off"
     return m
 
 

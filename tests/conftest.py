@@ -6,6 +6,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 os.environ.setdefault("MPLBACKEND", "Agg")
+# the suite checks numerics, not speed: solves run on CasADi's VM unless a test asks for
+# compiled derivatives (the default codegen "auto" reads this; tests/test_codegen.py sets
+# "on" explicitly). benchmarks/ measure the default configuration.
+os.environ.setdefault("FESMSK_CODEGEN", "off")
 
 import pytest  # noqa: E402
 

@@ -94,7 +94,7 @@ def predictive_study(args):
     from fesmsk.studies.specs import PredictiveStudy  # noqa: PLC0415
     refuse_other_ergometer(args, {**ROWING_ONLY_FLAGS, "fatigue": "--fatigue"}, "cycle")
     kw = _given(args, "cadence_rad_s", "power_w", "power_weight", "frequency_hz",
-                "initial_cadence_rad_s", "periodic", "method", "mode", "max_iter",
+                "initial_cadence_rad_s", "periodic", "method", "mode", "max_iter", "codegen",
                 rename={"power_w": "power_W"})
     return PredictiveStudy(subject=subject_spec(args), duration_s=args.duration_s,
                            ergometer=cycle_spec(args), **kw)
@@ -156,4 +156,4 @@ def stroke_study(args):
     return StrokeStudy(subject=subject_spec(args), duration_s=args.duration_s,
                        ergometer=rowing_spec(args), **_given(
                            args, "stroke_rate_spm", "seat_travel_m", "stim_frequency_hz",
-                           "catch_offset_m", "arm_weight", "max_iter"))
+                           "catch_offset_m", "arm_weight", "max_iter", "codegen"))

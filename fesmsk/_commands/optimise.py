@@ -69,6 +69,10 @@ def register(subparsers) -> None:
                    help="auto: one NLP up to 10 s, receding horizon (1 s windows) beyond or "
                         "when the direct solve fails")
     o.add_argument("--max-iter", type=number(1, 100000, integer=True), default=1000)
+    o.add_argument("--codegen", choices=("off", "on", "cached", "auto"), default=None,
+                   help="interval derivatives as compiled C, cached on disk (default auto: "
+                        "FESMSK_CODEGEN if set, else on when a C compiler is found; the first "
+                        "solve of a problem pays a 5-40 s compile; summary.json says which)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)

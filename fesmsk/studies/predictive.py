@@ -96,7 +96,8 @@ def window_guess(formulation, x0=None):
     return X, np.clip(p.controls_of_widths(W), f.u_lower, f.u_upper)
 
 
-def _solve_window(plant, n, method, max_iter, progress, guess_x0=None, **problem):
+def _solve_window(plant, n, method, max_iter, progress, guess_x0=None, codegen=None,
+                  **problem):
     from fesmsk.ocp.predictive import build_problem, solve, with_guess  # noqa: PLC0415
 
     t0 = time.perf_counter()
@@ -106,7 +107,7 @@ def _solve_window(plant, n, method, max_iter, progress, guess_x0=None, **problem
         X[-1] = X[0]            # a periodic guess needs no more than the right end state
     f = with_guess(f, X, P)
     tg = time.perf_counter() - t0
-    sol = solve(f, method, progress=progress, max_iter=max_iter)
+    sol = solve(f, method, progress=progress, max_iter=max_iter, codegen=codegen)
     return f, sol, tg
 
 
@@ -116,11 +117,12 @@ def optimise_cycling(plant, duration_s: float, *, cadence_rad_s: float = 4.4,
                      periodic: str | None = None, initial_cadence_rad_s: float | None = None,
                      weights: dict | None = None, method=None, mode: str = "auto",
                      window_s: float = 1.0, shift_s: float = 0.5, max_iter: int = 1000,
-                     progress: bool = False) -> PredictiveResult:
+                     progress: bool = False, codegen: str | None = None) -> PredictiveResult:
     """Optimal pulse widths of ``plant`` over ``duration_s`` (see module docstring).
 
     ``periodic`` problems are solved directly (a receding horizon has no periodic
-    counterpart). ``mode``: 'auto' | 'direct' | 'receding'.
+    counterpart). ``mode``: 'auto' | 'direct' | 'receding'. ``codegen``: the
+    :mod:`fesmsk.codegen` mode (None = ``auto``).
     """
     from fesmsk.ocp.predictive import DirectCollocation  # noqa: PLC0415
 
@@ -139,7 +141,7 @@ def optimise_cycling(plant, duration_s: float, *, cadence_rad_s: float = 4.4,
     if direct:
         try:
             f, sol, tg = _solve_window(plant, n, method, max_iter, progress, periodic=periodic,
-                                       **problem)
+                                       codegen=codegen, **problem)
             return PredictiveResult(f, sol, "direct", (_window_info(0.0, T, sol),), tg,
                                     sol.build_time_s, sol.wall_time_s - sol.build_time_s)
         except SolverError as exc:
@@ -147,7 +149,7 @@ def optimise_cycling(plant, duration_s: float, *, cadence_rad_s: float = 4.4,
                 raise
             notes.append(f"direct solve failed ({exc.status}); receding horizon used")
     return _receding(plant, n, f_hz, method, max_iter, progress, window_s, shift_s, problem,
-                     tuple(notes))
+                     tuple(notes), codegen)
 
 
 def _window_info(t0, t1, sol):
@@ -156,7 +158,8 @@ def _window_info(t0, t1, sol):
             "wall_s": float(sol.wall_time_s)}
 
 
-def _receding(plant, n, f_hz, method, max_iter, progress, window_s, shift_s, problem, notes):
+def _receding(plant, n, f_hz, method, max_iter, progress, window_s, shift_s, problem, notes,
+              codegen=None):
     from fesmsk.ocp.predictive import build_problem  # noqa: PLC0415
     from fesmsk.ocp.predictive.solve import Solution, node_outputs  # noqa: PLC0415
 
@@ -179,7 +182,8 @@ def _receding(plant, n, f_hz, method, max_iter, progress, window_s, shift_s, pro
                     initial_forces_N=[float(x[plant.state_index(f"F_{mu}")])
                                       for mu in plant.muscles],
                     calcium_data=D[k:k + m])
-        f, sol, tg = _solve_window(plant, m, method, max_iter, progress, guess_x0=x, **prob)
+        f, sol, tg = _solve_window(plant, m, method, max_iter, progress, guess_x0=x,
+                                   codegen=codegen, **prob)
         tg_total += tg
         tb += sol.build_time_s
         ts += sol.wall_time_s - sol.build_time_s
@@ -220,11 +224,13 @@ class PredictiveStudyResult:
     plant: object
     result: PredictiveResult
     subject: dict
+    codegen_used: str = "off"
 
     def summary(self) -> dict:
         from fesmsk.ocp.predictive.report import summary  # noqa: PLC0415
         summ = summary(self.result.formulation, self.result)
         summ["subject"] = self.subject
+        summ["codegen"] = {"option": self.spec.codegen, "used": self.codegen_used}
         return summ
 
     def write(self, out):
@@ -274,5 +280,7 @@ def run_predictive_study(study, progress: bool = False) -> PredictiveStudyResult
                            power_W=study.power_W, frequency_hz=study.frequency_hz,
                            power_weight=study.power_weight, periodic=study.periodic,
                            initial_cadence_rad_s=study.initial_cadence_rad_s, method=method,
-                           mode=study.mode, max_iter=study.max_iter, progress=progress)
-    return PredictiveStudyResult(study, plant, res, subj)
+                           mode=study.mode, max_iter=study.max_iter, progress=progress,
+                           codegen=study.codegen)
+    from fesmsk.codegen import codegen_mode  # noqa: PLC0415
+    return PredictiveStudyResult(study, plant, res, subj, codegen_mode(study.codegen))

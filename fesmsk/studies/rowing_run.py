@@ -228,6 +228,7 @@ class StrokeStudyResult:
         return self.result.metrics
 
     def summary(self, cols) -> dict:
+        from fesmsk.codegen import codegen_mode  # noqa: PLC0415
         from fesmsk.studies.rowing_stroke import OCP_SMOOTHING  # noqa: PLC0415
         s, erg = self.spec, self.spec.ergometer
         f, sol, m = self.result.formulation, self.result.solution, self.result.metrics
@@ -240,6 +241,7 @@ class StrokeStudyResult:
                 "formulation_s": self.result.formulation_s, "build_s": self.result.build_s,
                 "solve_s": self.result.solve_s,
                 "preset": erg.preset, "fatigue": bool(erg.fatigue),
+                "codegen": {"option": s.codegen, "used": codegen_mode(s.codegen)},
                 "ocp_smoothing": dict(OCP_SMOOTHING),
                 "frequency_hz": f.meta["frequency_hz"], "weights": f.meta["weights"],
                 "duration_s": s.duration_s, "strokes_written": int(max(cols["stroke"])),
@@ -298,7 +300,8 @@ def run_stroke_study(study, progress: bool = False) -> StrokeStudyResult:
     res = solve_stroke(plant, study.stroke_rate_spm, study.seat_travel_m,
                        frequency_hz=study.stim_frequency_hz, max_iter=study.max_iter,
                        catch_offset_m=study.catch_offset_m,
-                       weights={"arm": study.arm_weight}, progress=progress)
+                       weights={"arm": study.arm_weight}, progress=progress,
+                       codegen=study.codegen)
     f, sol = res.formulation, res.solution
     rep = replay_stroke(plant, f, sol, strokes=1)
     dev = {f"max_abs_{n}": float(np.max(np.abs(rep.states[n] - sol.states[n])))

@@ -318,7 +318,9 @@ class PredictiveStudy:
 
     ``periodic``: ``full`` (crank + 2π) or ``half`` (+ π with left/right swap), else a rolling
     start at ``initial_cadence_rad_s`` (None: the target). ``mode``: ``auto`` = one NLP up to
-    10 s, a receding horizon of 1 s windows beyond or when the direct solve fails."""
+    10 s, a receding horizon of 1 s windows beyond or when the direct solve fails.
+    ``codegen``: the interval derivatives as compiled C (:mod:`fesmsk.codegen`; ``auto``:
+    compiled and cached on disk when a C compiler is found, else CasADi's VM)."""
 
     subject: SubjectSpec
     duration_s: float
@@ -333,6 +335,7 @@ class PredictiveStudy:
     mode: Literal["auto", "direct", "receding"] = "auto"
     max_iter: int = 1000
     muscles: tuple[str, ...] = field(default_factory=_coelho_muscles)
+    codegen: Literal["off", "on", "cached", "auto"] = "auto"
 
     def __post_init__(self):
         if not 0.0 < self.duration_s <= 600.0:
@@ -439,6 +442,7 @@ class StrokeStudy:
     catch_offset_m: float = 0.02
     arm_weight: float = 10.0
     max_iter: int = 1000
+    codegen: Literal["off", "on", "cached", "auto"] = "auto"
 
     def __post_init__(self):
         check_range("stroke_rate_spm", self.stroke_rate_spm, 5.0, 40.0, "strokes/min")

@@ -179,7 +179,7 @@ class StrokeResult:
 
 def solve_stroke(plant, stroke_rate_spm: float = 24.0, seat_travel_m: float = 0.30, *,
                  method=None, max_iter: int = 500, progress: bool = False,
-                 **problem_kwargs) -> StrokeResult:
+                 codegen: str | None = None, **problem_kwargs) -> StrokeResult:
     """Build and solve the periodic stroke (Radau IIA degree 3 by default). A failed IPOPT
     solve raises :class:`fesmsk.errors.SolverError` with IPOPT's status."""
     from fesmsk.ocp.predictive.solve import solve  # noqa: PLC0415
@@ -189,7 +189,7 @@ def solve_stroke(plant, stroke_rate_spm: float = 24.0, seat_travel_m: float = 0.
     f = build_stroke_problem(plant, stroke_rate_spm, seat_travel_m, **problem_kwargs)
     t_f = time.perf_counter() - t0
     sol = solve(f, DirectCollocation(degree=3) if method is None else method,
-                max_iter=max_iter, progress=progress)
+                max_iter=max_iter, progress=progress, codegen=codegen)
     return StrokeResult(f, sol, stroke_metrics(f, sol), t_f, sol.build_time_s,
                         sol.wall_time_s - sol.build_time_s)
 

@@ -109,7 +109,7 @@ def solve(formulation, method=None, ipopt_options: dict | None = None,
 
     ``warm_start``: an earlier :class:`Solution` of a problem with the same layout whose
     decision vector (incl. interval variables) and multipliers start IPOPT. ``codegen``:
-    :mod:`fesmsk.codegen` mode of the interval Functions (default ``FESMSK_CODEGEN``/off).
+    :mod:`fesmsk.codegen` mode of the interval Functions (None = ``auto``).
     """
     f = formulation
     method = DirectCollocation() if method is None else method

@@ -295,8 +295,9 @@ def _interval_functions(plant, method, interval_s, x_scale, u_scale, codegen="of
     compiled_ = False
     if codegen == "on":
         compile_library(fns, so, f"{plant.name}_interval")
-        sp_file.write_text(json.dumps({"jac": [list(jac_sp[0]), list(jac_sp[1])],
-                                       "hess": [list(hess_sp[0]), list(hess_sp[1])]}))
+        from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415  (concurrent readers)
+        atomic_write_text(sp_file, json.dumps({"jac": [list(jac_sp[0]), list(jac_sp[1])],
+                                               "hess": [list(hess_sp[0]), list(hess_sp[1])]}))
         fns, compiled_ = load(names, so), True
     return {**base, **fns, "compiled": compiled_, "jac_sp": jac_sp, "hess_sp": hess_sp}
 
