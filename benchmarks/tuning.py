@@ -23,25 +23,21 @@ import time
 RAMOS_GA_S = 24 * 3600.0        # Ramos 2017: a GA run took "about a day"
 
 
-def setup_of(argv):
-    from fesmsk.cli import build_parser
-
-    args = build_parser().parse_args(
-        ["tune", "--height-m", "1.80", "--mass-kg", "75", "--sex", "male", "--controller", "pi",
-         "--reference-profile", "ramos2017", "--no-progress", "--out", "unused", *argv])
-    return {k: v for k, v in vars(args).items() if k != "func"}
+def evaluation_run():
+    """The evaluation run: Ramos 2017's protocol, 1.80 m / 75 kg, the PI law (a spec)."""
+    from fesmsk.studies.specs import CyclingRun, ReferenceSpec, SubjectSpec
+    return CyclingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
+                      reference=ReferenceSpec(profile="ramos2017")).resolved()
 
 
 def main(argv=None) -> int:
-    import argparse as ap_
-
     import numpy as np
 
-    from fesmsk._commands import simulate as sim_cmd
-    from fesmsk._commands.tune import _preset_x, build_candidate
     from fesmsk.control.build import plant_channels, ramos2017_presets
     from fesmsk.control.stimulator import channel_set
     from fesmsk.design.tuning import evaluate, tune, tuning_space
+    from fesmsk.studies.tuning_run import build_candidate
+    from fesmsk.studies.tuning_run import preset_x as _preset_x
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--population", type=int, default=10)
@@ -50,8 +46,8 @@ def main(argv=None) -> int:
     ap.add_argument("--serial-runs", type=int, default=3)
     a = ap.parse_args(argv)
 
-    setup = setup_of([])
-    plant, *_ = sim_cmd.build_run(ap_.Namespace(**setup))
+    setup = evaluation_run()
+    plant, *_ = setup.build()
     chans = tuple(c for c in channel_set("QHG") if c in plant_channels(plant))
     preset = ramos2017_presets()["qhg-pi"]
     space = tuning_space("pi", chans, fixed={"braking_channels": preset["braking_channels"]})

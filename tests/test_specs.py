@@ -20,7 +20,7 @@ from fesmsk.errors import InputError
 from fesmsk.io.specs import dumps, from_json, loads, read_spec, registered, to_json
 from fesmsk.studies.specs import (ControllerSpec, CycleSpec, CyclingRun, PredictiveStudy,
                                   ReferenceSpec, RowingControllerSpec, RowingRun, RowingSpec,
-                                  StrokeStudy, SubjectSpec)
+                                  StrokeStudy, SubjectSpec, TuningStudy)
 
 SUBJECT = SubjectSpec(height_m=1.75, mass_kg=70.0, sex="male")
 
@@ -72,6 +72,10 @@ ROWING = [
     StrokeStudy(subject=SUBJECT, duration_s=10.0),
     StrokeStudy(subject=SUBJECT, duration_s=5.0, stroke_rate_spm=20.0, seat_travel_m=0.25,
                 ergometer=RowingSpec(passive="none"), arm_weight=1.0, max_iter=30),
+    TuningStudy(evaluation=CyclingRun(subject=SUBJECT)),
+    TuningStudy(evaluation=CyclingRun(subject=SUBJECT, controller=ControllerSpec(law="fuzzy")),
+                population=4, generations=2, windows=False, seed_current=False,
+                preset="qhg-fuzzy", ga_seed=3),
 ]
 
 
@@ -80,7 +84,7 @@ def test_predictive_round_trip(spec):
     assert from_json(to_json(spec)) == spec
     assert loads(dumps(spec)) == spec
     kind = {PredictiveStudy: "predictive-study", RowingRun: "rowing-run",
-            StrokeStudy: "stroke-study"}[type(spec)]
+            StrokeStudy: "stroke-study", TuningStudy: "tuning-study"}[type(spec)]
     assert json.loads(dumps(spec))["kind"] == kind
 
 
@@ -88,7 +92,8 @@ def test_every_registered_kind_round_trips():
     """Each registered top-level spec type has a round-trip case above or here."""
     kinds = registered()
     assert "cycling-run" in kinds
-    covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study"}
+    covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study",
+               "tuning-study"}
     assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
 
 
@@ -325,3 +330,25 @@ def test_other_ergometer_flags_refused(tmp_path, capsys, argv, flag):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith(f"error: {flag} = ") and "applies to" in err[0]
     assert not (tmp_path / "o").exists()
+
+
+def test_tune_rerun_reproduces(tmp_path):
+    """The GA is seeded: a rerun of tune's spec.json finds the same best controller, the same
+    history and the same evaluated vectors (wall times aside)."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["tune", "--height-m", "1.80", "--mass-kg", "75", "--sex", "male",
+                 "--controller", "pi", "--reference-profile", "constant", "--cadence-rpm", "35",
+                 "--duration-s", "1.5", "--population", "3", "--generations", "2",
+                 "--workers", "0", "--no-progress", "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert isinstance(spec, TuningStudy) and spec.population == 3
+    assert spec.evaluation.duration_s == 1.5
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--workers", "0",
+                 "--no-progress"]) == 0
+    assert (a / "best.yaml").read_text() == (b / "best.yaml").read_text()
+    assert (a / "history.csv").read_text() == (b / "history.csv").read_text()
+    ea, eb = (list(csv.DictReader(open(p / "evaluations.csv"))) for p in (a, b))
+    assert [{k: v for k, v in r.items() if k != "wall_s"} for r in ea] == \
+        [{k: v for k, v in r.items() if k != "wall_s"} for r in eb]
+    best = read_spec(a / "best" / "spec.json")
+    assert best.controller.tuned["controller"] == "pi"

@@ -157,3 +157,18 @@ def stroke_study(args):
                        ergometer=rowing_spec(args), **_given(
                            args, "stroke_rate_spm", "seat_travel_m", "stim_frequency_hz",
                            "catch_offset_m", "arm_weight", "max_iter", "codegen"))
+
+
+def tuning_study(args):
+    """:class:`TuningStudy` of ``fesmsk tune``'s flags (the evaluation run is the
+    ``fesmsk simulate`` run of the same flags, without a preset or gains)."""
+    import argparse  # noqa: PLC0415
+
+    from fesmsk.studies.specs import TuningStudy  # noqa: PLC0415
+    if getattr(args, "gains", None) is not None:
+        raise InputError("--gains", args.gains, "not with tune (it writes them)")
+    plain = argparse.Namespace(**{**vars(args), "controller_preset": None})
+    return TuningStudy(evaluation=cycling_run(plain), preset=args.controller_preset,
+                       windows=not args.no_windows, seed_current=not args.no_seed_current,
+                       **_given(args, "population", "generations", "crossover", "mutation",
+                                "ga_seed"))

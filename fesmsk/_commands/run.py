@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from fesmsk._commands._args import input_path
+from fesmsk._commands._args import input_path, number
 
 _EPILOG = """examples:
   fesmsk run results/sim/spec.json --out results/sim_again      (reproduces results/sim)
@@ -24,6 +24,8 @@ def register(subparsers) -> None:
                    help="a spec.json written by a fesmsk command (or edited from one)")
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--workers", type=number(0, 256, integer=True), default=None,
+                   help="local worker processes of a tuning study (default: CPU count)")
     p.set_defaults(func=_run)
 
 
@@ -31,10 +33,12 @@ def _reporters():
     from fesmsk._commands._rowing import report_rowing, report_stroke
     from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
+    from fesmsk._commands.tune import report_tuning
     return {"cycling-run": ("simulate", report_cycling),
             "predictive-study": ("optimise", report_predictive),
             "rowing-run": ("simulate", report_rowing),
-            "stroke-study": ("optimise", report_stroke)}
+            "stroke-study": ("optimise", report_stroke),
+            "tuning-study": ("tune", report_tuning)}
 
 
 def _run(args) -> int:
@@ -45,7 +49,8 @@ def _run(args) -> int:
     spec = read_spec(args.spec)
     command, report = _reporters()[kind_of(spec)]
     outs = OutputSet(args.out, command).begin()
-    res = spec.run(progress=not args.no_progress)
+    extra = {"workers": args.workers} if kind_of(spec) == "tuning-study" else {}
+    res = spec.run(progress=not args.no_progress, **extra)
     res.write(outs.tmp)
     out = outs.commit()
     report(res, out)

@@ -19,8 +19,9 @@ velocity and the crank velocity for the entire simulation" (sec. 5.3.1.2). fesms
 - evaluation on :class:`fesmsk.parallel.TaskRunner` (local pool or Dask); each worker
   compiles its plant once (the compile cache), a seeded run is reproducible.
 
-A setup is the ``fesmsk simulate`` argument mapping (plain values, picklable): the plant,
-reference, sensor and disturbances of the evaluation runs.
+A setup is the evaluation run (a frozen :class:`~fesmsk.studies.specs.CyclingRun`: plant,
+reference, sensor and disturbances; it pickles to any worker) and ``build(setup, tuned)`` its
+candidate builder (:func:`fesmsk.studies.tuning_run.build_candidate`).
 """
 
 from __future__ import annotations
@@ -99,13 +100,13 @@ def decode(space: TuningSpace, x) -> dict:
     return out
 
 
-def evaluate(build, setup: dict, space: TuningSpace, x) -> tuple[float, dict]:
+def evaluate(build, setup, space: TuningSpace, x) -> tuple[float, dict]:
     """(fitness ∫|e| dt in rad, run summary) of one decision vector (module docstring).
 
     ``build(setup, tuned) -> (plant, program, options, reference)`` makes the run of a
     candidate (``tuned``: the decoded mapping); a module-level function so that it pickles to
-    pool and Dask workers (``fesmsk tune`` passes the command line's run builder,
-    ``fesmsk._commands.tune.build_candidate``: the library does not import the CLI)."""
+    pool and Dask workers (``fesmsk tune`` passes
+    :func:`fesmsk.studies.tuning_run.build_candidate`)."""
     from fesmsk.errors import FesmskError  # noqa: PLC0415
     from fesmsk.sim import simulate  # noqa: PLC0415
 
@@ -170,7 +171,7 @@ class TuningResult:
     workers: int = 1
 
 
-def tune(build, setup: dict, space: TuningSpace, *, population: int = 10, generations: int = 10,
+def tune(build, setup, space: TuningSpace, *, population: int = 10, generations: int = 10,
          crossover: float = 0.8, mutation: float = 0.15, seed: int = 0,
          workers: int | None = None, scheduler: str | None = None, tls: dict | None = None,
          x0=None,

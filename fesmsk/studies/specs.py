@@ -34,7 +34,7 @@ from fesmsk.io.specs import spec_type
 
 __all__ = ["SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
            "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
-           "StrokeStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
+           "StrokeStudy", "TuningStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: disturbance kind -> default value (Ramos 2017 sec. 4.3)
@@ -458,6 +458,48 @@ class StrokeStudy:
     def run(self, progress: bool = False):
         from fesmsk.studies.rowing_run import run_stroke_study  # noqa: PLC0415
         return run_stroke_study(self, progress=progress)
+
+
+@spec_type("tuning-study")
+@dataclass(frozen=True)
+class TuningStudy:
+    """GA tuning of a cycling controller's gains, braking gain and windows (``fesmsk tune``,
+    Ramos 2017 sec. 4.4: population 10, 10 generations, crossover 0.8, mutation 0.15,
+    roulette selection with elitism; fitness ∫|ω_ref − ω| dt of the evaluation run).
+
+    ``evaluation`` is the evaluation run; each candidate is ``replace(evaluation,
+    controller=replace(evaluation.controller, tuned=decoded))``. ``preset``: a Ramos 2017 preset of the same law
+    seeds the GA (its gains and windows) and fixes its non-tuned options; otherwise the run's
+    own controller seeds it (``seed_current``). ``windows``: tune the windows too."""
+
+    evaluation: CyclingRun
+    population: int = 10
+    generations: int = 10
+    crossover: float = 0.8
+    mutation: float = 0.15
+    ga_seed: int = 0
+    windows: bool = True
+    seed_current: bool = True
+    preset: str | None = None
+
+    def __post_init__(self):
+        check_range("population", self.population, 2, 1000)
+        check_range("generations", self.generations, 1, 1000)
+        check_range("crossover", self.crossover, 0.0, 1.0)
+        check_range("mutation", self.mutation, 0.0, 1.0)
+        check_range("ga_seed", self.ga_seed, 0, 2 ** 32 - 1)
+        c = self.evaluation.controller
+        if c.tuned is not None or c.preset is not None:
+            raise InputError("evaluation.controller", "tuned/preset", "must be a plain law (the GA "
+                             "writes the tuned gains; give a preset as TuningStudy.preset)")
+
+    def run(self, progress: bool = False, workers: int | None = None,
+            scheduler: str | None = None, tls: dict | None = None):
+        """Run the GA (``workers`` local processes, or a Dask ``scheduler``) and simulate the
+        best controller: a :class:`~fesmsk.studies.tuning_run.TuningStudyResult`."""
+        from fesmsk.studies.tuning_run import run_tuning  # noqa: PLC0415
+        return run_tuning(self, progress=progress, workers=workers, scheduler=scheduler,
+                          tls=tls)
 
 
 # the codec, with every kind above registered (import from here to read any study spec)
