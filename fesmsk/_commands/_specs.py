@@ -167,6 +167,17 @@ def tuning_study(args):
     from fesmsk.studies.specs import TuningStudy  # noqa: PLC0415
     if getattr(args, "gains", None) is not None:
         raise InputError("--gains", args.gains, "not with tune (it writes them)")
+    if args.controller_preset is not None:          # before the run's own checks
+        from fesmsk.control.build import ramos2017_presets  # noqa: PLC0415
+        presets = ramos2017_presets()
+        preset = presets.get(args.controller_preset)
+        if preset is None:
+            raise InputError("--controller-preset", args.controller_preset,
+                             f"one of {', '.join(presets)}")
+        law = args.controller or "pi"
+        if preset["law"] != law:
+            raise InputError("--controller-preset", args.controller_preset,
+                             f"a preset of --controller {law} (it is a {preset['law']} preset)")
     plain = argparse.Namespace(**{**vars(args), "controller_preset": None})
     return TuningStudy(evaluation=cycling_run(plain), preset=args.controller_preset,
                        windows=not args.no_windows, seed_current=not args.no_seed_current,
