@@ -25,6 +25,13 @@ def add_controller_args(p) -> None:
                                             "constant", "pd", "attractor"),
                    default="pi", help="cycling: open, pi (default), pid, fuzzy, oscillator, "
                                       "rst; rowing: constant (default), pd, fuzzy, attractor")
+    c.add_argument("--controller-base", choices=("verified", "rothe-windows"), default=None,
+                   help="what --controller alone gives: verified (default) = the family's "
+                        "verified configuration: pi = Ramos 2017's QHG-PI (gains, windows, "
+                        "braking), fuzzy = qhg-fuzzy-pi, oscillator = qhg-pi-osc-crank, pid/"
+                        "open/rst on Rothe 2001's windows (given gains replace the preset's); "
+                        "rothe-windows = the law's Ramos gains on Rothe 2001's windows "
+                        "(weaker on Ramos's protocol: pi RMSE 0.153 vs 0.068 rad/s)")
     c.add_argument("--controller-preset", default=None, metavar="NAME",
                    help="a Ramos 2017 controller (qh-manual, qh-pi1, qh-pi2, qhg-pi, qhg-pid, "
                         "qhg-pi-osc, qhg-fuzzy): its law, gains, windows and braking; "

@@ -51,11 +51,12 @@ def controller_spec(args, tuned: dict | None = None):
     if tuned is None and getattr(args, "gains", None) is not None:
         from fesmsk._commands._controller import load_gains  # noqa: PLC0415
         tuned = load_gains(args.gains)
-    kw = _given(args, "controller", "controller_preset", "kp", "ki", "kd", "a_c1", "intensity",
+    kw = _given(args, "controller", "controller_base", "controller_preset", "kp", "ki", "kd", "a_c1", "intensity",
                 "braking_gain", "anti_windup", "ts_s", "channels", "delay_s", "frequency_hz",
                 "max_pulse_width_us", "us_per_percent", "hill_climb", "hill_climb_step_deg",
                 "sensor", "filter_s", "seed",
-                rename={"controller": "law", "controller_preset": "preset",
+                rename={"controller": "law", "controller_base": "base",
+                        "controller_preset": "preset",
                         "a_c1": "a_c1_rad_s"})
     return ControllerSpec(tuned=dict(tuned) if tuned else None, **kw)
 
@@ -102,6 +103,7 @@ def predictive_study(args):
 
 #: flags of one ergometer (dest -> flag); given with the other ergometer they are refused
 CYCLING_ONLY = {"cadence_rpm": "--cadence-rpm", "reference_profile": "--reference-profile",
+                "controller_base": "--controller-base",
                 "controller_preset": "--controller-preset", "gains": "--gains", "kp": "--kp",
                 "ki": "--ki", "kd": "--kd", "a_c1": "--a-c1", "braking_gain": "--braking-gain",
                 "hill_climb": "--hill-climb", "initial_cadence_rpm": "--initial-cadence-rpm",

@@ -103,6 +103,15 @@ def build_program(ctrl, plant, profile, disturbances: dict):
     from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
 
     tuned = ctrl.tuned or {}
+    given = {k: v for k, v in (("kp", ctrl.kp), ("ki", ctrl.ki), ("kd", ctrl.kd),
+                               ("a_c1_rad_s", ctrl.a_c1_rad_s),
+                               ("braking_gain", ctrl.braking_gain)) if v is not None}
+    if ctrl.family_preset is not None:     # the verified configuration, given gains on top
+        from fesmsk.control.build import ramos2017_presets  # noqa: PLC0415
+        fam = dict(ramos2017_presets()[ctrl.family_preset])
+        tuned = {**fam, "controller": fam.pop("law"), **given,
+                 "source": f"{fam.get('source', ctrl.family_preset)} (the verified "
+                           f"{ctrl.law} default)"}
     kind = ctrl.kind
     ts = check_range("ts_s", controller_ts(ctrl), 1e-3, 1.0, "s")
     stim = Stimulator(ctrl.max_pulse_width_us, ctrl.us_per_percent, ctrl.frequency_hz)
@@ -137,7 +146,8 @@ def build_program(ctrl, plant, profile, disturbances: dict):
     else:
         law = make_law(kind, ts, intensity=float(tuned.get("intensity", ctrl.intensity)),
                        braking=braking > 0, anti_windup=ctrl.anti_windup,
-                       source="fesmsk tune" if tuned else "user/Ramos 2017 defaults", **par)
+                       source=str(tuned.get("source", "fesmsk tune")) if tuned
+                       else "user/Ramos 2017 defaults", **par)
     if "windows_deg" in tuned:
         sched = schedule_from_degrees(tuned["windows_deg"], ctrl.delay_s,
                                       str(tuned.get("source", "fesmsk tune")), channels=chans)

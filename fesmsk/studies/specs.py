@@ -32,11 +32,18 @@ from typing import Any, Literal
 from fesmsk.errors import InputError, check_range
 from fesmsk.io.specs import spec_type
 
-__all__ = ["SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
+__all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
            "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
            "StrokeStudy", "TuningStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
+#: the verified configuration of each law family (models/controllers/): what a run that names
+#: only the law gets (``ControllerSpec.base = "verified"``). Measured on Ramos 2017's protocol
+#: (1.80 m / 75 kg, RMSE in the 200 and 300 deg/s windows, docs/control.md):
+#: pi on Rothe's windows 0.153 / 0.093 -> qhg-pi 0.068 / 0.062; fuzzy 0.290 / 0.339 ->
+#: qhg-fuzzy-pi 0.061 / 0.066; oscillator 1.76 / 5.11 -> qhg-pi-osc-crank 0.072 / 0.402;
+#: pid on Rothe's windows 0.089 / 0.071 is better than Ramos's qhg-pid (0.036 / 0.238): none
+FAMILY_PRESETS = {"pi": "qhg-pi", "fuzzy": "qhg-fuzzy-pi", "oscillator": "qhg-pi-osc-crank"}
 #: disturbance kind -> default value (Ramos 2017 sec. 4.3)
 DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70}
 
@@ -173,14 +180,20 @@ class ReferenceSpec:
 class ControllerSpec:
     """A closed-loop cadence controller on stimulation windows (docs/control.md).
 
-    ``law`` with the Ramos 2017 QHG-PI gains by default (kp 0.35, ki 0.31; pid kd 0.07), or a
-    named ``preset`` (models/controllers: its law, gains, windows and braking; overrides
-    ``law``), or ``tuned`` (the content of a ``fesmsk tune`` best.yaml: gains and windows
-    replacing the fields). ``ts_s`` None: 0.1 s with Rothe's sensor or RST, else 0.02 s.
+    ``law`` alone gives the family's verified configuration (``base="verified"``,
+    :data:`FAMILY_PRESETS`: pi = Ramos's QHG-PI gains, windows and braking; fuzzy =
+    qhg-fuzzy-pi; oscillator = qhg-pi-osc-crank; pid, open, rst on Rothe 2001's windows),
+    with any gain given here (kp, ki, kd, a_c1_rad_s, braking_gain) replacing the preset's;
+    ``base="rothe-windows"``: the law's default gains (QHG-PI kp 0.35, ki 0.31; pid kd 0.07)
+    on Rothe 2001's windows for ``delay_s`` (fesmsk's earlier default, weaker on Ramos's
+    protocol). A named ``preset`` (models/controllers: its law, gains, windows and braking)
+    overrides ``law``; ``tuned`` (the content of a ``fesmsk tune`` best.yaml: gains and
+    windows) replaces the fields. ``ts_s`` None: 0.1 s with Rothe's sensor or RST, else 0.02 s.
     ``braking_gain`` None: 0.59 (QHG-PI). Windows: Rothe 2001's for ``delay_s``, left = right
     + 180°. Stimulator: ``frequency_hz``, ``max_pulse_width_us``, ``us_per_percent``."""
 
     law: Literal["open", "pi", "pid", "fuzzy", "oscillator", "rst"] = "pi"
+    base: Literal["verified", "rothe-windows"] = "verified"
     preset: str | None = None
     tuned: dict[str, Any] | None = None
     kp: float | None = None
@@ -225,6 +238,14 @@ class ControllerSpec:
     def kind(self) -> str:
         """The law that runs (a tuned file's controller wins)."""
         return (self.tuned or {}).get("controller", self.law)
+
+    @property
+    def family_preset(self) -> str | None:
+        """The verified preset this spec starts from (None: a preset, tuned gains, the
+        rothe-windows base, or a law without one)."""
+        if self.preset is not None or self.tuned is not None or self.base != "verified":
+            return None
+        return FAMILY_PRESETS.get(self.law)
 
 
 def check_disturbances(items, field: str = "disturbances") -> dict:

@@ -90,13 +90,14 @@ def study_space(study, plant):
 
     ctrl = study.evaluation.controller
     preset = None
-    if study.preset is not None:
+    name = study.preset or ctrl.family_preset     # the verified family default seeds too
+    if name is not None:
         presets = ramos2017_presets()
-        preset = presets.get(study.preset)
+        preset = presets.get(name)
         if preset is None:
-            raise InputError("preset", study.preset, f"one of {', '.join(presets)}")
+            raise InputError("preset", name, f"one of {', '.join(presets)}")
         if preset["law"] != ctrl.law:
-            raise InputError("preset", study.preset, f"a preset of the law {ctrl.law} (it is "
+            raise InputError("preset", name, f"a preset of the law {ctrl.law} (it is "
                              f"a {preset['law']} preset)")
     chans = tuple(c for c in channel_set(ctrl.channels) if c in plant_channels(plant))
     fixed = {k: preset[k] for k in PRESET_FIXED if k in preset} if preset else {}
