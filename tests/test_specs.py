@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -93,7 +94,7 @@ def test_every_registered_kind_round_trips():
     kinds = registered()
     assert "cycling-run" in kinds
     covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study",
-               "tuning-study"}
+               "tuning-study", "seat-study"}
     assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
 
 
@@ -352,3 +353,19 @@ def test_tune_rerun_reproduces(tmp_path):
         [{k: v for k, v in r.items() if k != "wall_s"} for r in eb]
     best = read_spec(a / "best" / "spec.json")
     assert best.controller.tuned["controller"] == "pi"
+
+
+def test_seat_study_round_trip_and_rerun(tmp_path):
+    """The seat study's resolved subjects (NaN 'not given' fields as null) round-trip, and
+    `fesmsk run` reproduces its tables byte for byte."""
+    from fesmsk.studies.specs import SeatStudy
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["seat-study", "--height-m", "1.70", "--mass-kg", "65", "--sex", "female",
+                 "--l-cr-cm", "15", "20", "--no-figures", "--quiet", "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert isinstance(spec, SeatStudy) and from_json(to_json(spec)) == spec
+    assert math.isnan(spec.subjects[0].age_years)             # "not given", written as null
+    assert json.loads((a / "spec.json").read_text())["spec"]["subjects"][0]["age_years"] is None
+    assert main(["run", str(a / "spec.json"), "--out", str(b)]) == 0
+    for table in ("optimum.csv", "intervals.csv", "refined.csv", "postures.csv"):
+        assert (a / table).read_bytes() == (b / table).read_bytes(), table

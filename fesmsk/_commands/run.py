@@ -25,7 +25,7 @@ def register(subparsers) -> None:
     p.add_argument("--out", required=True, help="output folder")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--workers", type=number(0, 256, integer=True), default=None,
-                   help="local worker processes of a tuning study (default: CPU count)")
+                   help="local worker processes of a tuning or seat study (default: the study's)")
     p.set_defaults(func=_run)
 
 
@@ -33,12 +33,14 @@ def _reporters():
     from fesmsk._commands._rowing import report_rowing, report_stroke
     from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
+    from fesmsk._commands.seat import report_seat
     from fesmsk._commands.tune import report_tuning
     return {"cycling-run": ("simulate", report_cycling),
             "predictive-study": ("optimise", report_predictive),
             "rowing-run": ("simulate", report_rowing),
             "stroke-study": ("optimise", report_stroke),
-            "tuning-study": ("tune", report_tuning)}
+            "tuning-study": ("tune", report_tuning),
+            "seat-study": ("seat-study", report_seat)}
 
 
 def _run(args) -> int:
@@ -49,7 +51,8 @@ def _run(args) -> int:
     spec = read_spec(args.spec)
     command, report = _reporters()[kind_of(spec)]
     outs = OutputSet(args.out, command).begin()
-    extra = {"workers": args.workers} if kind_of(spec) == "tuning-study" else {}
+    extra = {"workers": args.workers} if kind_of(spec) in ("tuning-study", "seat-study") \
+        and args.workers is not None else {}
     res = spec.run(progress=not args.no_progress, **extra)
     res.write(outs.tmp)
     out = outs.commit()

@@ -130,26 +130,42 @@ def _mapping(args) -> dict:
     return m
 
 
-def run(args) -> int:
+def seat_study(args):
+    """(:class:`~fesmsk.studies.specs.SeatStudy`, workers, out) of the flags and --config."""
     from fesmsk.design.seat.config import options_from_mapping
-    from fesmsk.design.seat.study import format_tables, run_seat_study
     from fesmsk.errors import InputError
-    from fesmsk.io.outset import OutputSet
+    from fesmsk.studies.specs import SeatStudy
 
     opts = options_from_mapping(_mapping(args))
     if opts.out is None:
         raise InputError("--out", None, "an output folder is required")
-    outs = OutputSet(opts.out, "seat-study").begin()   # checked and locked before the grid
-    results, paths, wall = run_seat_study(
-        opts.subjects, opts.spec, outs.tmp, methods=opts.methods, refine=opts.refine,
-        workers=opts.workers, figures=opts.figures, progress=not args.quiet,
-        muscle_model=opts.muscle_model, muscles=opts.muscles, sensitivity=opts.sensitivity)
+    study = SeatStudy(subjects=tuple(opts.subjects.values()), grid=opts.spec,
+                      methods=tuple(opts.methods), refine=opts.refine, figures=opts.figures,
+                      muscle_model=opts.muscle_model,
+                      muscles=tuple(opts.muscles) if opts.muscles else None,
+                      sensitivity=opts.sensitivity)
+    return study, opts.workers, opts.out
+
+
+def run(args) -> int:
+    from fesmsk.io.outset import OutputSet
+
+    study, workers, out = seat_study(args)
+    outs = OutputSet(out, "seat-study").begin()   # checked and locked before the grid
+    res = study.run(progress=not args.quiet, workers=workers)
+    res.write(outs.tmp)
     out = outs.commit()
-    if not args.quiet:
-        print(format_tables(results))
-        print()
-        for name, path in paths.items():
-            print(f"wrote {out / path.name}")
-    print(f"seat study: {len(results)} subject(s), methods {list(opts.methods)}, "
-          f"constraints {opts.spec.constraints}, wall {wall:.1f} s")
+    report_seat(res, out, quiet=args.quiet)
     return 0
+
+
+def report_seat(res, out, quiet: bool = False) -> None:
+    from fesmsk.design.seat.study import format_tables
+    if not quiet:
+        print(format_tables(res.results))
+        print()
+        for name, path in (res.paths or {}).items():
+            print(f"wrote {out / path.name}")
+    s = res.spec
+    print(f"seat study: {len(res.results)} subject(s), methods {list(s.methods)}, "
+          f"constraints {s.grid.constraints}, wall {res.wall_s:.1f} s")

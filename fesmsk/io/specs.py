@@ -11,7 +11,8 @@ edges. Decoding is driven by the dataclass's type hints (nested specs, ``X | Non
 ``tuple[T, ...]``, ``Literal[...]``, ``dict`` of JSON values, ``bool``/``int``/``float``/``str``):
 a missing required field, an unknown key, a wrong type, a value outside a ``Literal`` or a
 non-finite number raises one :class:`~fesmsk.errors.InputError` naming the field by its path
-(``spec.controller.kp``) and what is allowed. NaN and infinities are not JSON and are refused
+(``spec.controller.kp``) and what is allowed. A float field whose default is NaN ("not
+given", e.g. a seat-study subject's age) is written as null and read back as NaN. NaN and infinities are not JSON and are refused
 on writing too (``allow_nan=False``). Range checks belong to each spec's ``__post_init__`` and
 use the same error type, so a spec read from a file gets exactly the checks a flag gets.
 
@@ -68,7 +69,9 @@ def kind_of(spec) -> str:
 def encode(value) -> Any:
     """A dataclass / tuple / mapping / number as plain JSON values (fields in order)."""
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        return {f.name: encode(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return {f.name: (None if _nan_default(f) and _is_nan(getattr(value, f.name))
+                         else encode(getattr(value, f.name)))
+                for f in dataclasses.fields(value)}
     if isinstance(value, (tuple, list)):
         return [encode(v) for v in value]
     if isinstance(value, Mapping):
@@ -78,6 +81,15 @@ def encode(value) -> Any:
     if hasattr(value, "item") and callable(value.item):     # numpy scalar
         return encode(value.item())
     return value
+
+
+def _is_nan(x) -> bool:
+    return isinstance(x, float) and math.isnan(x)
+
+
+def _nan_default(f) -> bool:
+    """A float field whose default NaN means "not given": written as null, read back as NaN."""
+    return _is_nan(f.default)
 
 
 def to_json(spec) -> dict:
@@ -212,6 +224,9 @@ def decode_dataclass(cls, value, where: str):
         if name not in value:
             if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
                 raise InputError(f"{where}.{name}", None, f"is required ({_type_name(hints[name])})")
+            continue
+        if value[name] is None and _nan_default(f):
+            kw[name] = math.nan
             continue
         kw[name] = decode(hints[name], value[name], f"{where}.{name}")
     try:

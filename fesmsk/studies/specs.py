@@ -34,7 +34,7 @@ from fesmsk.io.specs import spec_type
 
 __all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
            "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
-           "StrokeStudy", "TuningStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
+           "StrokeStudy", "TuningStudy", "SeatStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: the verified configuration of each law family (models/controllers/): what a run that names
@@ -521,6 +521,44 @@ class TuningStudy:
         from fesmsk.studies.tuning_run import run_tuning  # noqa: PLC0415
         return run_tuning(self, progress=progress, workers=workers, scheduler=scheduler,
                           tls=tls)
+
+
+from fesmsk.design.seat.grid import GridSpec  # noqa: E402  (the seat study's own types)
+from fesmsk.design.seat.subjects import SeatSubject  # noqa: E402
+
+
+@spec_type("seat-study")
+@dataclass(frozen=True)
+class SeatStudy:
+    """The Jafari 2022 seat study (``fesmsk seat-study``): grid search + continuous
+    refinement of l_x, l_y, l_cr, q_tr per subject for Method 1 (torque-angle x
+    torque-velocity at the cadence) and Method 2 (isometric), docs/seat_study.md. The
+    subjects are resolved (segment lengths and Anderson groups, from a subject file, one
+    person's anthropometry or an identification), so the spec does not re-read a file."""
+
+    subjects: tuple[SeatSubject, ...]
+    grid: GridSpec = field(default_factory=GridSpec)
+    methods: tuple[int, ...] = (1, 2)
+    refine: bool = True
+    figures: bool = True
+    muscle_model: Literal["anderson", "hill", "anderson-layer"] = "anderson"
+    muscles: tuple[str, ...] | None = None
+    sensitivity: bool = True
+
+    def __post_init__(self):
+        if not self.subjects:
+            raise InputError("subjects", self.subjects, "at least one subject")
+        names = [s.name for s in self.subjects]
+        if len(set(names)) != len(names):
+            raise InputError("subjects", names, "distinct names")
+        if not self.methods or any(m not in (1, 2) for m in self.methods):
+            raise InputError("methods", self.methods, "1 and/or 2")
+        self.grid.check()
+
+    def run(self, progress: bool = False, workers: int = 2):
+        """Compute (``workers`` processes); a :class:`~fesmsk.studies.seat_run.SeatResult`."""
+        from fesmsk.studies.seat_run import run_seat  # noqa: PLC0415
+        return run_seat(self, progress=progress, workers=workers)
 
 
 # the codec, with every kind above registered (import from here to read any study spec)
