@@ -94,7 +94,7 @@ def test_every_registered_kind_round_trips():
     kinds = registered()
     assert "cycling-run" in kinds
     covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study",
-               "tuning-study", "seat-study"}
+               "tuning-study", "seat-study", "design-study"}
     assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
 
 
@@ -369,3 +369,15 @@ def test_seat_study_round_trip_and_rerun(tmp_path):
     assert main(["run", str(a / "spec.json"), "--out", str(b)]) == 0
     for table in ("optimum.csv", "intervals.csv", "refined.csv", "postures.csv"):
         assert (a / table).read_bytes() == (b / table).read_bytes(), table
+
+
+def test_design_study_rerun_reproduces(tmp_path):
+    from fesmsk.studies.specs import DesignStudy
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["design-study", "--study", "nsga2", "--population", "4", "--generations", "1",
+                 "--duration-s", "2", "--workers", "0", "--no-progress", "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert isinstance(spec, DesignStudy) and from_json(to_json(spec)) == spec
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--workers", "0",
+                 "--no-progress"]) == 0
+    assert (a / "pareto.csv").read_bytes() == (b / "pareto.csv").read_bytes()

@@ -33,6 +33,7 @@ def _reporters():
     from fesmsk._commands._rowing import report_rowing, report_stroke
     from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
+    from fesmsk._commands.design import report_design
     from fesmsk._commands.seat import report_seat
     from fesmsk._commands.tune import report_tuning
     return {"cycling-run": ("simulate", report_cycling),
@@ -40,7 +41,8 @@ def _reporters():
             "rowing-run": ("simulate", report_rowing),
             "stroke-study": ("optimise", report_stroke),
             "tuning-study": ("tune", report_tuning),
-            "seat-study": ("seat-study", report_seat)}
+            "seat-study": ("seat-study", report_seat),
+            "design-study": ("design-study", report_design)}
 
 
 def _run(args) -> int:
@@ -51,7 +53,8 @@ def _run(args) -> int:
     spec = read_spec(args.spec)
     command, report = _reporters()[kind_of(spec)]
     outs = OutputSet(args.out, command).begin()
-    extra = {"workers": args.workers} if kind_of(spec) in ("tuning-study", "seat-study") \
+    extra = {"workers": args.workers} if kind_of(spec) in ("tuning-study", "seat-study",
+                                                            "design-study") \
         and args.workers is not None else {}
     res = spec.run(progress=not args.no_progress, **extra)
     res.write(outs.tmp)

@@ -34,7 +34,7 @@ from fesmsk.io.specs import spec_type
 
 __all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
            "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
-           "StrokeStudy", "TuningStudy", "SeatStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
+           "StrokeStudy", "TuningStudy", "SeatStudy", "DesignStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: the verified configuration of each law family (models/controllers/): what a run that names
@@ -559,6 +559,44 @@ class SeatStudy:
         """Compute (``workers`` processes); a :class:`~fesmsk.studies.seat_run.SeatResult`."""
         from fesmsk.studies.seat_run import run_seat  # noqa: PLC0415
         return run_seat(self, progress=progress, workers=workers)
+
+
+from fesmsk.design.flywheel_study import StudySetup  # noqa: E402
+
+
+@spec_type("design-study")
+@dataclass(frozen=True)
+class DesignStudy:
+    """Abdulla 2021's design study (``fesmsk design-study``): NSGA-II over the 11 parameters
+    of Table 3 (minimise the cadence error eq. 20 and 1/efficiency eq. 21; Abdulla ran
+    40 x 100) and/or the sweeps of 25 crank positions and 17 gear ratios, on ``setup``
+    (quadriceps-only FES at 33 Hz, clutched flywheel, 35 rpm, 10 s runs, 1.80 m / 70 kg)."""
+
+    setup: StudySetup = field(default_factory=StudySetup)
+    study: Literal["all", "nsga2", "sweeps"] = "all"
+    population: int = 16
+    generations: int = 8
+    seed: int = 0
+
+    def __post_init__(self):
+        s = self.setup
+        check_range("setup.height_m", s.height_m, 1.0, 2.3, "m")
+        check_range("setup.mass_kg", s.mass_kg, 20.0, 250.0, "kg")
+        check_range("setup.cadence_rpm", s.cadence_rpm, 5.0, 120.0, "rpm")
+        check_range("setup.duration_s", s.duration_s, 2.0, 600.0, "s")
+        if s.sex not in ("male", "female"):
+            raise InputError("setup.sex", s.sex, "male or female")
+        if s.table not in ("winter", "deleva"):
+            raise InputError("setup.table", s.table, "winter or deleva")
+        check_range("population", self.population, 4, 1000)   # NSGA-II needs 4
+        check_range("generations", self.generations, 1, 10000)
+        check_range("seed", self.seed, 0, 2 ** 32 - 1)
+
+    def run(self, progress: bool = False, workers: int | None = None,
+            scheduler: str | None = None, tls: dict | None = None):
+        from fesmsk.studies.design_run import run_design  # noqa: PLC0415
+        return run_design(self, progress=progress, workers=workers, scheduler=scheduler,
+                          tls=tls)
 
 
 # the codec, with every kind above registered (import from here to read any study spec)
