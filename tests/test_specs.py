@@ -94,7 +94,8 @@ def test_every_registered_kind_round_trips():
     kinds = registered()
     assert "cycling-run" in kinds
     covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study",
-               "tuning-study", "seat-study", "design-study"}
+               "tuning-study", "seat-study", "design-study", "identification-job",
+               "model-build"}
     assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
 
 
@@ -381,3 +382,42 @@ def test_design_study_rerun_reproduces(tmp_path):
     assert main(["run", str(a / "spec.json"), "--out", str(b), "--workers", "0",
                  "--no-progress"]) == 0
     assert (a / "pareto.csv").read_bytes() == (b / "pareto.csv").read_bytes()
+
+
+def test_identify_rerun_reproduces(tmp_path):
+    """identify writes OUT/spec.json; running it identifies the same data again with the
+    same options: the same estimates (IPOPT is deterministic), to 1e-9 relative."""
+    from fesmsk.studies.specs import IdentificationJob
+    data, a, b = tmp_path / "data", tmp_path / "a", tmp_path / "b"
+    assert main(["data", "synth", "--subjects", "1", "--seed", "3", "--out", str(data)]) == 0
+    assert main(["identify", str(data), "--out", str(a), "--workers", "0", "--no-plot",
+                 "--no-delay", "--no-drift", "--no-progress"]) == 0
+    job = read_spec(a / "spec.json")
+    assert isinstance(job, IdentificationJob) and job.delay is False and job.plot is False
+    assert from_json(to_json(job)) == job
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--workers", "0",
+                 "--no-progress"]) == 0
+    pa = json.loads((a / "S001" / "params.json").read_text())
+    pb = json.loads((b / "S001" / "params.json").read_text())
+    for m in pa["muscles"]:
+        for k in ("tau1_s", "tau2_s", "km"):
+            x, y = (p["muscles"][m]["parameters"][k]["estimate"] for p in (pa, pb))
+            assert abs(x - y) <= 1e-9 * abs(x), (m, k)
+        assert pa["muscles"][m]["a_theta"]["poly_N_per_s"] == \
+            pytest.approx(pb["muscles"][m]["a_theta"]["poly_N_per_s"], rel=1e-9)
+
+
+@pytest.mark.parametrize("argv", [
+    ["--ergometer", "cycle", "--seat-x-m", "0.65", "--seat-y-m", "0.05", "--trunk-rad", "1.2"],
+    ["--ergometer", "rowing", "--thigh-m", "0.45"],
+])
+def test_model_build_rerun_reproduces(tmp_path, argv):
+    from fesmsk.studies.specs import ModelBuild
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["model", "build", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 *argv, "--out", str(a)]) == 0
+    spec = read_spec(a / "spec.json")
+    assert isinstance(spec, ModelBuild) and from_json(to_json(spec)) == spec
+    assert main(["run", str(a / "spec.json"), "--out", str(b)]) == 0
+    for f in ("subject.urdf", "model.json"):
+        assert (a / f).read_bytes() == (b / f).read_bytes(), f

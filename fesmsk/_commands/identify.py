@@ -52,21 +52,27 @@ def register(subparsers) -> None:
 
 
 def _run(args) -> int:
-    import sys
+    from fesmsk.studies.specs import IdentificationJob
 
-    from fesmsk.ocp.identification.batch import run_batch
-    config = {k: False for k, off in (("frequency_series", args.no_frequency_series),
-                                      ("delay", args.no_delay), ("drift", args.no_drift),
-                                      ("reject_outliers", args.no_outlier_rejection)) if off}
-    tls = tls_of(args)
-    rows = run_batch(args.dirs, args.out, workers=args.workers, scheduler=args.scheduler,
-                     force=args.force, progress=not args.no_progress, plot=not args.no_plot,
-                     config=config or None, tls=tls)
+    job = IdentificationJob(data=tuple(args.dirs),
+                            frequency_series=not args.no_frequency_series,
+                            delay=not args.no_delay, drift=not args.no_drift,
+                            reject_outliers=not args.no_outlier_rejection,
+                            plot=not args.no_plot)
+    rows = job.run(args.out, progress=not args.no_progress, workers=args.workers,
+                   scheduler=args.scheduler, tls=tls_of(args), force=args.force)
+    return report_identification(rows, args.out)
+
+
+def report_identification(rows, out) -> int:
+    """Print one line per subject and the count; the exit status (130 on an interrupt, 1 if
+    any subject is not ok)."""
+    import sys
     for r in rows:
         why = r["error"] or r["reason"]
         print(f"{r['subject']}: {r['status']} ({r['run']})" + (f" - {why}" if why else ""))
     ok = sum(r["status"] == "ok" for r in rows)
-    print(f"{ok} of {len(rows)} subjects ok; summary: {args.out}/summary.csv")
+    print(f"{ok} of {len(rows)} subjects ok; summary: {out}/summary.csv")
     if rows.interrupted_by is not None:
         import signal
         print(f"interrupted ({signal.Signals(rows.interrupted_by).name})", file=sys.stderr)

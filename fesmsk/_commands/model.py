@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from fesmsk._commands._args import (add_subject_args, input_path, number,
-                                    subject_from_args)
+from fesmsk._commands._args import add_subject_args, input_path, number
 
 _BUILD_EPILOG = """examples:
   fesmsk model build --height-m 1.75 --mass-kg 70 --sex male --ergometer cycle \\
@@ -98,50 +97,37 @@ def _geometry(args):
     return RowingGeometry(**kw)
 
 
-def _check(table, geometry, kind):
-    if kind == "cycle":
-        from fesmsk.ergometers.cycle import check_cycle_feasible
-        check_cycle_feasible(table, geometry, joint_limits="body")
-    else:
-        from fesmsk.ergometers.rowing import check_rowing_feasible
-        check_rowing_feasible(table.thigh_m, table.segments["shank"].length_m, geometry,
-                              joint_limits="body")
+def model_build(args):
+    """The :class:`~fesmsk.studies.specs.ModelBuild` of ``fesmsk model build``'s flags."""
+    from fesmsk.studies.specs import ModelBuild, SubjectSpec
+
+    lengths = {key: getattr(args, flag[2:].replace("-", "_")) for flag, key in LENGTH_FLAGS
+               if getattr(args, flag[2:].replace("-", "_")) is not None}
+    subject = SubjectSpec(height_m=args.height_m, mass_kg=args.mass_kg, sex=args.sex,
+                          table=args.table, segment_lengths_m=lengths,
+                          **({"name": args.name} if args.name else {}))
+    geometry = _geometry(args)
+    return ModelBuild(subject=subject, **{args.ergometer: geometry})
 
 
 def run_build(args) -> int:
-    import dataclasses
-
-    from fesmsk.anthropometry import segment_table
-    from fesmsk.body import write_urdf
-    from fesmsk.io.atomic import write_json
     from fesmsk.io.outset import OutputSet
-    from fesmsk.viz.stick import plot_cycle, plot_rowing
 
     outs = OutputSet(args.out, "model build")     # the path is checked before anything else
-    lengths = {key: getattr(args, flag[2:].replace("-", "_")) for flag, key in LENGTH_FLAGS
-               if getattr(args, flag[2:].replace("-", "_")) is not None}
-    subject = subject_from_args(args, segment_lengths_m=lengths, name=args.name)
-    table = segment_table(subject)
-    geometry = _geometry(args)
-    _check(table, geometry, args.ergometer)           # InfeasibleError -> exit 2
+    res = model_build(args).run()                 # InfeasibleError -> exit 2
     outs.begin()
-    out = outs.tmp
-    urdf = write_urdf(table, out / "subject.urdf", name=args.name)
-    doc = {"fesmsk_model_version": 1, "ergometer": args.ergometer,
-           "segment_table": table.to_dict(), "geometry": dataclasses.asdict(geometry),
-           "urdf": urdf.name}
-    write_json(out / "model.json", doc)
-    if args.ergometer == "cycle":
-        png = plot_cycle(table, geometry, out / "stick.png",
-                         crank_angles=(0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi))
-    else:
-        png = plot_rowing(table, geometry, out / "stick.png")
+    res.write(outs.tmp)
     out = outs.commit()
-    print(f"thigh {table.thigh_m:.4f} m, leg (knee->pedal) {table.leg_m:.4f} m, "
-          f"mass {table.total_mass_kg:.2f} kg")
-    for p in (urdf, out / "model.json", png):
-        print(out / p.name)
+    report_model(res, out)
     return 0
+
+
+def report_model(res, out) -> None:
+    t = res.table
+    print(f"thigh {t.thigh_m:.4f} m, leg (knee->pedal) {t.leg_m:.4f} m, "
+          f"mass {t.total_mass_kg:.2f} kg")
+    for p in res.paths:
+        print(out / p.name)
 
 
 def load_built(directory):

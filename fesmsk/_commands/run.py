@@ -34,6 +34,7 @@ def _reporters():
     from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
     from fesmsk._commands.design import report_design
+    from fesmsk._commands.model import report_model
     from fesmsk._commands.seat import report_seat
     from fesmsk._commands.tune import report_tuning
     return {"cycling-run": ("simulate", report_cycling),
@@ -42,7 +43,8 @@ def _reporters():
             "stroke-study": ("optimise", report_stroke),
             "tuning-study": ("tune", report_tuning),
             "seat-study": ("seat-study", report_seat),
-            "design-study": ("design-study", report_design)}
+            "design-study": ("design-study", report_design),
+            "model-build": ("model build", report_model)}
 
 
 def _run(args) -> int:
@@ -51,6 +53,10 @@ def _run(args) -> int:
     from fesmsk.studies.specs import read_spec
 
     spec = read_spec(args.spec)
+    if kind_of(spec) == "identification-job":      # writes subject by subject itself
+        from fesmsk._commands.identify import report_identification
+        rows = spec.run(args.out, progress=not args.no_progress, workers=args.workers)
+        return report_identification(rows, args.out)
     command, report = _reporters()[kind_of(spec)]
     outs = OutputSet(args.out, command).begin()
     extra = {"workers": args.workers} if kind_of(spec) in ("tuning-study", "seat-study",

@@ -93,6 +93,23 @@ def hill_climber(ctrl, channels: tuple):
                               objective="cadence" if ctrl.kind == "open" else "intensity")
 
 
+def family_preset_for(ctrl, plant) -> dict | None:
+    """The verified preset mapping a controller spec starts from on ``plant``, or None.
+
+    The family presets (QHG-PI and its relatives) were tuned for the three channels
+    quadriceps, hamstrings and gluteals; on a plant without one of their channels (an
+    identified knee-torque subject has quadriceps and hamstrings only) their windows and
+    braking channels do not transfer, and the law runs on Rothe 2001's windows computed for
+    that plant instead (measured: the identified S001 at 30 rpm, README)."""
+    if ctrl.family_preset is None:
+        return None
+    from fesmsk.control.build import plant_channels, ramos2017_presets  # noqa: PLC0415
+    fam = dict(ramos2017_presets()[ctrl.family_preset])
+    if not set(fam.get("windows_deg", {})) <= set(plant_channels(plant)):
+        return None
+    return fam
+
+
 def build_program(ctrl, plant, profile, disturbances: dict):
     """The :class:`~fesmsk.control.stimulation.ClosedLoop` of a :class:`ControllerSpec` on
     ``plant`` (its ``tuned`` gains and windows override the fields)."""
@@ -106,9 +123,8 @@ def build_program(ctrl, plant, profile, disturbances: dict):
     given = {k: v for k, v in (("kp", ctrl.kp), ("ki", ctrl.ki), ("kd", ctrl.kd),
                                ("a_c1_rad_s", ctrl.a_c1_rad_s),
                                ("braking_gain", ctrl.braking_gain)) if v is not None}
-    if ctrl.family_preset is not None:     # the verified configuration, given gains on top
-        from fesmsk.control.build import ramos2017_presets  # noqa: PLC0415
-        fam = dict(ramos2017_presets()[ctrl.family_preset])
+    fam = family_preset_for(ctrl, plant)
+    if fam is not None:                    # the verified configuration, given gains on top
         tuned = {**fam, "controller": fam.pop("law"), **given,
                  "source": f"{fam.get('source', ctrl.family_preset)} (the verified "
                            f"{ctrl.law} default)"}

@@ -34,7 +34,8 @@ from fesmsk.io.specs import spec_type
 
 __all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
            "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
-           "StrokeStudy", "TuningStudy", "SeatStudy", "DesignStudy", "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
+           "StrokeStudy", "TuningStudy", "SeatStudy", "DesignStudy", "IdentificationJob", "ModelBuild",
+           "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: the verified configuration of each law family (models/controllers/): what a run that names
@@ -92,17 +93,22 @@ class IdentifiedSubject:
 
 @dataclass(frozen=True)
 class SubjectSpec:
-    """A person: anthropometry, or an identified subject whose own body is used for any of
-    height, mass and sex not given."""
+    """A person: anthropometry (measured ``segment_lengths_m`` replace the table's: thigh,
+    shank, foot, trunk, ankle_height), or an identified subject whose own body is used for any
+    of height, mass and sex not given."""
 
     height_m: float | None = None
     mass_kg: float | None = None
     sex: Literal["male", "female"] | None = None
     table: Literal["winter", "deleva"] = "deleva"
     identified: IdentifiedSubject | None = None
+    segment_lengths_m: dict[str, float] = field(default_factory=dict)
+    name: str = "subject"
 
     def __post_init__(self):
         _opt_range("height_m", self.height_m, 1.0, 2.3, "m")
+        for k, v in self.segment_lengths_m.items():
+            check_range(f"segment_lengths_m.{k}", v, 0.01, 1.5, "m")
         _opt_range("mass_kg", self.mass_kg, 20.0, 250.0, "kg")
         if self.identified is None:
             missing = [n for n in ("height_m", "mass_kg", "sex") if getattr(self, n) is None]
@@ -115,7 +121,8 @@ class SubjectSpec:
         from fesmsk.anthropometry import Subject  # noqa: PLC0415
         if self.identified is None:
             return Subject(height_m=self.height_m, mass_kg=self.mass_kg, sex=self.sex,
-                           table=self.table), None
+                           table=self.table, segment_lengths_m=dict(self.segment_lengths_m),
+                           name=self.name), None
         from fesmsk.plants.identified import identified_subject  # noqa: PLC0415
         ident = self.identified.as_mapping()
         subj, _ = identified_subject(ident)
@@ -182,8 +189,9 @@ class ControllerSpec:
 
     ``law`` alone gives the family's verified configuration (``base="verified"``,
     :data:`FAMILY_PRESETS`: pi = Ramos's QHG-PI gains, windows and braking; fuzzy =
-    qhg-fuzzy-pi; oscillator = qhg-pi-osc-crank; pid, open, rst on Rothe 2001's windows),
-    with any gain given here (kp, ki, kd, a_c1_rad_s, braking_gain) replacing the preset's;
+    qhg-fuzzy-pi; oscillator = qhg-pi-osc-crank; pid, open, rst on Rothe 2001's windows; a
+    plant without the presets' gluteal channel, e.g. an identified subject, also runs on
+    Rothe's windows for its own geometry), with any gain given here (kp, ki, kd, a_c1_rad_s, braking_gain) replacing the preset's;
     ``base="rothe-windows"``: the law's default gains (QHG-PI kp 0.35, ki 0.31; pid kd 0.07)
     on Rothe 2001's windows for ``delay_s`` (fesmsk's earlier default, weaker on Ramos's
     protocol). A named ``preset`` (models/controllers: its law, gains, windows and braking)
@@ -597,6 +605,76 @@ class DesignStudy:
         from fesmsk.studies.design_run import run_design  # noqa: PLC0415
         return run_design(self, progress=progress, workers=workers, scheduler=scheduler,
                           tls=tls)
+
+
+@spec_type("identification-job")
+@dataclass(frozen=True)
+class IdentificationJob:
+    """Batch identification (``fesmsk identify``): Coelho-Magalhães 2025 steps 1-2 (τ1, τ2,
+    K_m; a(θ)) with the delay, drift and outlier options, and Anderson torque generators, for
+    every subject folder under ``data`` (paths as given, relative to the folder the job runs
+    in). Unlike the other specs its run writes as it goes (``OUT/<subject>/`` one output set
+    each, ``OUT/summary.csv``, ``OUT/spec.json``), so a batch interrupted or with a failing
+    subject keeps the others."""
+
+    data: tuple[str, ...]
+    frequency_series: bool = True
+    delay: bool = True
+    drift: bool = True
+    reject_outliers: bool = True
+    plot: bool = True
+
+    def __post_init__(self):
+        if not self.data:
+            raise InputError("data", self.data, "at least one data folder")
+
+    def config(self) -> dict:
+        """Keyword overrides of :class:`~fesmsk.ocp.identification.steps.IdentificationConfig`."""
+        return {k: False for k in ("frequency_series", "delay", "drift", "reject_outliers")
+                if not getattr(self, k)}
+
+    def run(self, out, progress: bool = False, workers: int | None = None,
+            scheduler: str | None = None, tls: dict | None = None, force: bool = False):
+        """Identify into folder ``out`` (the rows of summary.csv, with ``interrupted_by``)."""
+        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
+        from fesmsk.ocp.identification.batch import run_batch  # noqa: PLC0415
+        from pathlib import Path  # noqa: PLC0415
+        rows = run_batch(list(self.data), out, workers=workers, scheduler=scheduler,
+                         force=force, progress=progress, plot=self.plot,
+                         config=self.config() or None, tls=tls)
+        write_spec(Path(out) / SPEC_FILE, self)
+        return rows
+
+
+from fesmsk.ergometers.cycle import CycleGeometry  # noqa: E402
+from fesmsk.ergometers.rowing import RowingGeometry  # noqa: E402
+
+
+@spec_type("model-build")
+@dataclass(frozen=True)
+class ModelBuild:
+    """A subject's scaled model on an ergometer (``fesmsk model build``): the URDF, the
+    assembly description (model.json, read by ``fesmsk view``) and a stick figure, after the
+    geometry's feasibility check. Exactly one of ``cycle`` and ``rowing``."""
+
+    subject: SubjectSpec
+    cycle: CycleGeometry | None = None
+    rowing: RowingGeometry | None = None
+
+    def __post_init__(self):
+        if (self.cycle is None) == (self.rowing is None):
+            raise InputError("cycle/rowing", None, "exactly one ergometer geometry")
+        if self.subject.identified is not None:
+            raise InputError("subject.identified", "params.json", "model build takes "
+                             "anthropometry (height, mass, sex, measured lengths)")
+
+    @property
+    def ergometer(self) -> str:
+        return "cycle" if self.cycle is not None else "rowing"
+
+    def run(self, progress: bool = False):
+        from fesmsk.studies.model_run import run_model_build  # noqa: PLC0415
+        return run_model_build(self)
 
 
 # the codec, with every kind above registered (import from here to read any study spec)

@@ -90,7 +90,9 @@ def study_space(study, plant):
 
     ctrl = study.evaluation.controller
     preset = None
-    name = study.preset or ctrl.family_preset     # the verified family default seeds too
+    from fesmsk.studies.cycling_run import family_preset_for  # noqa: PLC0415
+    name = study.preset or (ctrl.family_preset if family_preset_for(ctrl, plant) is not None
+                            else None)           # the verified family default seeds too
     if name is not None:
         presets = ramos2017_presets()
         preset = presets.get(name)

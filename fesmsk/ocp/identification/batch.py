@@ -236,7 +236,8 @@ def run_batch(data_dirs, out_dir, workers: int | None = None, scheduler: str | N
     if dup:
         raise InputError("subject folders", sorted(dup), "must have distinct names (each gets "
                          "OUT/<name>/)")
-    out_dir = check_batch_folder(out_dir, "identify", "--out", inputs=list(data_dirs) + dirs)
+    out_dir = check_batch_folder(out_dir, "identify", "--out", inputs=list(data_dirs) + dirs,
+                                 own_files=("summary.csv", "spec.json"))
     lock = FolderLock(out_dir, "identify").acquire()   # before anything is created
     try:
         out_dir.mkdir(parents=True, exist_ok=True)

@@ -1,0 +1,55 @@
+"""A :class:`~fesmsk.studies.specs.ModelBuild` run: the scaled segment table, the checked
+ergometer geometry, and the files (subject.urdf, model.json, stick.png, spec.json)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass
+class ModelResult:
+    spec: object
+    table: object
+    geometry: object
+    paths: tuple = ()
+
+    def write(self, out) -> Path:
+        from fesmsk.body import write_urdf  # noqa: PLC0415
+        from fesmsk.io.atomic import write_json  # noqa: PLC0415
+        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
+        from fesmsk.viz.stick import plot_cycle, plot_rowing  # noqa: PLC0415
+
+        out, kind = Path(out), self.spec.ergometer
+        name = self.spec.subject.name
+        urdf = write_urdf(self.table, out / "subject.urdf", name=name)
+        doc = {"fesmsk_model_version": 1, "ergometer": kind,
+               "segment_table": self.table.to_dict(),
+               "geometry": dataclasses.asdict(self.geometry), "urdf": urdf.name}
+        write_json(out / "model.json", doc)
+        if kind == "cycle":
+            png = plot_cycle(self.table, self.geometry, out / "stick.png",
+                             crank_angles=(0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi))
+        else:
+            png = plot_rowing(self.table, self.geometry, out / "stick.png")
+        write_spec(out / SPEC_FILE, self.spec)
+        self.paths = (urdf, out / "model.json", png)
+        return out
+
+
+def run_model_build(build) -> ModelResult:
+    """Scale the subject and check the geometry (InfeasibleError names the problem)."""
+    from fesmsk.anthropometry import segment_table  # noqa: PLC0415
+
+    person, _ = build.subject.resolve()
+    table = segment_table(person)
+    if build.cycle is not None:
+        from fesmsk.ergometers.cycle import check_cycle_feasible  # noqa: PLC0415
+        check_cycle_feasible(table, build.cycle, joint_limits="body")
+        return ModelResult(build, table, build.cycle)
+    from fesmsk.ergometers.rowing import check_rowing_feasible  # noqa: PLC0415
+    check_rowing_feasible(table.thigh_m, table.segments["shank"].length_m, build.rowing,
+                          joint_limits="body")
+    return ModelResult(build, table, build.rowing)
