@@ -118,15 +118,11 @@ def moco_crank():
 @case("closed_loop_30s", 10.0)              # docs/control.md "Speed": "target ≤ 10 s"
 def closed_loop():
     import simulation as bench      # benchmarks/simulation.py
-    from fesmsk._commands.simulate import build_run
-    from fesmsk.cli import build_parser
     from fesmsk.sim import simulate
 
-    extra = dict(bench.CONTROLLER_RUNS)["qhg-pi"]   # as simulation.controller_runs, one preset
-    args = build_parser().parse_args(["simulate", "--height-m", "1.80", "--mass-kg", "75",
-                                      "--sex", "male", *extra.split(), "--out", "unused"])
+    spec = dict(bench.controller_specs())["qhg-pi"]   # as simulation.controller_runs
     t0 = time.perf_counter()
-    plant, _, prog, opts, _ = build_run(args)
+    plant, _, prog, opts, _ = spec.resolved().build()
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
     tr = simulate(plant, prog, opts)

@@ -162,30 +162,35 @@ def main(argv=None):
     return 0
 
 
-#: (label, fesmsk simulate arguments) of the per-controller runs
-CONTROLLER_RUNS = (
-    ("open", "--controller open --intensity 0.5 --reference-profile ramos2017"),
-    ("qhg-pi", "--controller-preset qhg-pi --reference-profile ramos2017"),
-    ("qhg-pid", "--controller-preset qhg-pid --reference-profile ramos2017"),
-    ("qhg-pi-osc", "--controller-preset qhg-pi-osc-crank --reference-profile ramos2017"),
-    ("qhg-fuzzy", "--controller-preset qhg-fuzzy --reference-profile ramos2017"),
-    ("rst", "--controller rst --sensor rothe --reference-profile constant --cadence-rpm 40 "
-            "--duration-s 30"),
-)
+def _run(controller, reference=None, **kw):
+    from fesmsk.studies.specs import CyclingRun, ReferenceSpec, SubjectSpec
+    return CyclingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
+                      reference=reference or ReferenceSpec(profile="ramos2017"),
+                      controller=controller, **kw)
+
+
+def controller_specs():
+    """(label, CyclingRun) of the benchmark's runs: 1.80 m / 75 kg male, Ramos 2017's 30 s
+    protocol, the open loop, four Ramos presets and Rothe's RST on his encoder at 40 rpm."""
+    from fesmsk.studies.specs import ControllerSpec, ReferenceSpec
+    return (("open", _run(ControllerSpec(law="open", intensity=0.5))),
+            ("qhg-pi", _run(ControllerSpec(preset="qhg-pi"))),
+            ("qhg-pid", _run(ControllerSpec(preset="qhg-pid"))),
+            ("qhg-pi-osc", _run(ControllerSpec(preset="qhg-pi-osc-crank"))),
+            ("qhg-fuzzy", _run(ControllerSpec(preset="qhg-fuzzy"))),
+            ("rst", _run(ControllerSpec(law="rst", sensor="rothe"),
+                         ReferenceSpec(profile="constant", cadence_rpm=40.0), duration_s=30.0)))
+
+
 OPENSIM_RUN_S = 15 * 60.0          # Ramos 2017: "One OpenSim cycling run took ~15 min"
 
 
 def controller_runs():
-    from fesmsk._commands.simulate import build_run
-    from fesmsk.cli import build_parser
     from fesmsk.sim import simulate
 
-    for label, extra in CONTROLLER_RUNS:
-        args = build_parser().parse_args(
-            ["simulate", "--height-m", "1.80", "--mass-kg", "75", "--sex", "male",
-             *extra.split(), "--out", "unused"])
+    for label, spec in controller_specs():
         t0 = time.perf_counter()
-        plant, _, prog, opts, _ = build_run(args)        # plant and program of the flags
+        plant, _, prog, opts, _ = spec.resolved().build()   # plant and program of the spec
         t_build = time.perf_counter() - t0
         t0 = time.perf_counter()
         tr = simulate(plant, prog, opts)
