@@ -26,6 +26,7 @@ from fesmsk.control.rowing_stroke import (HANDLE_PULL, STATES, StrokeStateMachin
                                           StrokeThresholds, stroke_angle_rad)
 from fesmsk.control.stimulation import StimulationController
 from fesmsk.errors import InputError, check_range
+from fesmsk.muscles.channels import split_side, with_side
 
 __all__ = ["ArmPullProfile", "RowingClosedLoop", "GROUPS"]
 
@@ -67,7 +68,7 @@ class RowingClosedLoop(StimulationController):
         self.muscles = tuple(plant.muscles)
         self.index = {}
         for i, m in enumerate(self.muscles):
-            self.index.setdefault(f"{plant.channels[m]}_{m[-1]}", []).append(i)
+            self.index.setdefault(with_side(plant.channels[m], split_side(m)[1]), []).append(i)
         for g in GROUPS:
             if not any(c.startswith(g) for c in self.index):
                 raise InputError("plant muscles", self.muscles, f"no '{g}' channel")

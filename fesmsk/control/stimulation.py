@@ -21,6 +21,7 @@ import numpy as np
 
 from fesmsk.control.base import Measurement
 from fesmsk.errors import InputError
+from fesmsk.muscles.channels import split_side, with_side
 
 __all__ = ["StimulationController", "ClosedLoop", "PulseReplay", "PulseInputReplay"]
 
@@ -74,7 +75,7 @@ class ClosedLoop(StimulationController):
         self.muscles = tuple(muscles)
         self.index = {}
         for i, m in enumerate(self.muscles):
-            ch = f"{channels[m]}_{m[-1]}"
+            ch = with_side(channels[m], split_side(m)[1])
             if ch in controller.layer.channels:
                 self.index.setdefault(ch, []).append(i)
         if not self.index:

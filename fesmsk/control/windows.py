@@ -40,10 +40,10 @@ ROTHE2001_WINDOWS_DEG = {"quadriceps": (0.0, 145.0), "hamstrings": (150.0, 325.0
 #: Stimulation-to-force delay chosen by Rothe 2001 (sec. 3.4, "a typical ... delay of 0.2 s").
 ROTHE2001_DELAY_S = 0.2
 #: Stimulation channel -> muscles of the gait10dof18musc set under its surface electrodes
-#: (quadriceps: rectus femoris + vasti; hamstrings: long heads + biceps femoris short head;
-#: gluteals: gluteus maximus). An explicit modelling choice, see docs/simulation.md.
-CHANNEL_MUSCLES = {"quadriceps": ("rect_fem", "vasti"), "hamstrings": ("hamstrings", "bifemsh"),
-                   "gluteals": ("glut_max",)}
+#: (models/muscles/channels.yaml through fesmsk.muscles.channels)
+from fesmsk.muscles.channels import channel_map as _channel_map  # noqa: E402
+
+CHANNEL_MUSCLES = dict(_channel_map()["channels"])
 
 
 def in_window(angle_rad, on_rad, off_rad):

@@ -24,21 +24,11 @@ __all__ = ["Plant", "CyclingPlantSpec", "MuscleDrive", "compile_plant", "nominal
            "RowingPlantSpec", "RAMOS2017_ROWING_MUSCLES", "nominal_rowing_spec",
            "DEFAULT_FES_STRENGTH", "PASSIVE_MODELS", "ACTUATIONS", "CHANNELS", "muscle_channel"]
 
-#: gait10dof18musc muscle -> the surface-electrode channel that recruits it (Rothe 2001's
-#: channels; docs/simulation.md)
-_PATH_CHANNELS = {"rect_fem": "quadriceps", "vasti": "quadriceps", "hamstrings": "hamstrings",
-                  "bifemsh": "hamstrings", "glut_max": "gluteals"}
-
-
 def muscle_channel(muscle: str) -> str:
-    """Stimulation channel of a muscle-set muscle ``'<name>_<side>'`` (InputError if none)."""
-    from fesmsk.errors import InputError  # noqa: PLC0415
-
-    base = muscle[:-2]
-    if base not in _PATH_CHANNELS:
-        raise InputError("muscle", muscle, f"is under no stimulation channel; stimulable: "
-                         f"{', '.join(_PATH_CHANNELS)} (+ '_r'/'_l')")
-    return _PATH_CHANNELS[base]
+    """Stimulation channel of a muscle-set muscle ``'<name>_<side>'`` (InputError if none;
+    the mapping is models/muscles/channels.yaml, :mod:`fesmsk.muscles.channels`)."""
+    from fesmsk.muscles.channels import channel_of, split_side  # noqa: PLC0415
+    return channel_of(split_side(muscle)[0])
 
 
 def compile_plant(spec) -> Plant:

@@ -28,10 +28,10 @@ __all__ = ["load_identification", "check_identification", "identified_muscles", 
 
 RESULT_FORMAT = "fesmsk-identification"
 #: identified muscle group -> stimulation channel
-GROUP_CHANNELS = {"quadriceps": "quadriceps", "rectus_femoris": "quadriceps",
-                  "vastus_lateralis": "quadriceps", "vastus_medialis": "quadriceps",
-                  "vasti": "quadriceps", "hamstrings": "hamstrings",
-                  "biceps_femoris": "hamstrings"}
+#: (models/muscles/channels.yaml through fesmsk.muscles.channels)
+from fesmsk.muscles.channels import channel_map as _channel_map  # noqa: E402
+
+GROUP_CHANNELS = dict(_channel_map()["identified"])
 _KNEE_SIGN = {"quadriceps": -1, "hamstrings": +1}
 
 

@@ -79,11 +79,13 @@ class MuscleDrive:
 
     @property
     def side(self) -> str:
-        return self.name[-1]
+        from fesmsk.muscles.channels import split_side  # noqa: PLC0415
+        return split_side(self.name)[1]
 
     @property
     def base(self) -> str:
-        return self.name[:-2]
+        from fesmsk.muscles.channels import split_side  # noqa: PLC0415
+        return split_side(self.name)[0]
 
 
 def check_drive_fields(spec, passive_models) -> None:

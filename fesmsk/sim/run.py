@@ -21,6 +21,7 @@ import numpy as np
 
 from fesmsk.errors import InputError, SolverError, check_range
 from fesmsk.muscles.activation.pulses import calcium_between_pulses
+from fesmsk.muscles.channels import split_side, with_side
 from fesmsk.sim.integrator import PlantStepper
 from fesmsk.sim.metrics import cycling_metrics
 from fesmsk.sim.trajectory import PulseLog, Trajectory
@@ -169,7 +170,7 @@ def _trajectory(plant, controller, o, rec, plog) -> Trajectory:
                   np.array([p[2] for p in plog]), np.array([p[3] for p in plog]),
                   np.array([p[4] for p in plog]).reshape(len(plog), nm), plant.muscles)
     channels = getattr(controller, "channel_muscles", None) or {
-        f"{plant.channels[m]}_{m[-1]}": [m] for m in plant.muscles}
+        with_side(plant.channels[m], split_side(m)[1]): [m] for m in plant.muscles}
     traj = Trajectory(
         t_s=t, states={n: X[:, i] for i, n in enumerate(plant.state_names)}, outputs=outputs,
         pulse_width_s=np.array(rec["pw"]).reshape(N, nm), intensity=np.array(rec["i"]),

@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from fesmsk.io.atomic import write_png
+from fesmsk.muscles.channels import split_side
 
 __all__ = ["plot_moment_arm_curves", "plot_crank_torques"]
 
@@ -79,7 +80,7 @@ def plot_crank_torques(crank_torques, path, title: str = "") -> Path:
     phi = np.degrees(crank_torques.crank_angle)
     for m, tau in crank_torques.items():
         if m.endswith("_r") and np.max(np.abs(tau)) > 1e-6:
-            ax.plot(phi, tau, label=m[:-2])
+            ax.plot(phi, tau, label=split_side(m)[0])
     ax.axhline(0, color="0.6", lw=0.5)
     ax.set(xlabel="crank angle (deg, 0 = right crank up)", ylabel="crank torque (N m)")
     ax.set_title(title or f"crank torque per muscle, {crank_torques.cadence_rpm:g} rpm",

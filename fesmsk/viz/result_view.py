@@ -20,12 +20,15 @@ from pathlib import Path
 import numpy as np
 
 from fesmsk.errors import InputError
+from fesmsk.muscles.channels import split_side
 
 __all__ = ["is_result_folder", "result_scene", "GROUP_PATHS"]
 
-#: identified group -> the muscle-set paths drawn for it
-GROUP_PATHS = {"quadriceps": ("rect_fem", "vasti"), "hamstrings": ("hamstrings", "bifemsh"),
-               "gluteals": ("glut_max",)}
+#: identified group (a channel) -> the muscle-set paths drawn for it
+#: (models/muscles/channels.yaml through fesmsk.muscles.channels)
+from fesmsk.muscles.channels import channel_map as _channel_map  # noqa: E402
+
+GROUP_PATHS = dict(_channel_map()["channels"])
 #: lateral offset of the drawn paths from their anatomical plane (m)
 LATERAL_OFFSET_M = 0.08
 
@@ -127,7 +130,7 @@ def result_scene(directory, max_frames: int = 300) -> dict:
     top = max((float(np.max(v)) for v in act.values()), default=0.0) or 1.0
     draw = {}
     for m in muscles:
-        base, side = m[:-2], m[-1]
+        base, side = split_side(m)
         for path in GROUP_PATHS.get(base, (base,)):
             draw.setdefault(f"{path}_{side}", []).append(m)
     geom = MuscleGeometry(asm, "gait10dof18musc", sorted(draw))

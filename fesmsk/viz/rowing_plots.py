@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fesmsk.muscles.channels import muscles_of, with_side
+
 __all__ = ["plot_rowing"]
 
 _STATE_COLOURS = {"catch": "#e8e8e8", "drive": "#dcebf7", "handle_pull": "#fde9d4",
@@ -40,11 +42,10 @@ def plot_rowing(columns: dict, metrics: dict, path, title: str = "FES rowing"):
     a, b = ax[:, 0], ax[:, 1]
     for k, g in enumerate(("quadriceps", "hamstrings")):
         a[k].plot(t, c[f"{g}_activation_cmd"], lw=1.2, label="commanded (both legs)")
-        forces = [m for m in c if m.endswith("_activation") and not m.endswith("_cmd")
-                  and (m.startswith(("rect_fem", "vasti")) if g == "quadriceps"
-                       else m.startswith(("hamstrings", "bifemsh"))) and m[-12] == "r"]
+        right = [with_side(base, "r") for base in muscles_of(g)]   # the right leg's muscles
+        forces = [f"{m}_activation" for m in right if f"{m}_activation" in c]
         for m in forces:
-            a[k].plot(t, c[m], lw=0.7, ls="--", label=f"{m[:-11]} F/F_ref")
+            a[k].plot(t, c[m], lw=0.7, ls="--", label=f"{m[:-len('_activation')]} F/F_ref")
         a[k].set_ylabel(f"{g}\nactivation")
         a[k].set_ylim(-0.03, 1.03)
         a[k].legend(loc="upper right", fontsize=7)

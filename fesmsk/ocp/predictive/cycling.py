@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from fesmsk.errors import InputError, check_choice, check_range
+from fesmsk.muscles.channels import split_side, with_side
 from fesmsk.ocp.predictive import goals as G
 from fesmsk.ocp.predictive.formulation import Formulation
 from fesmsk.ocp.predictive.transcription import rollout
@@ -119,8 +120,9 @@ def build_problem(plant, n_intervals: int, *, cadence_rad_s: float = 4.4,
         data = plant.calcium_after_pulses(period * np.arange(n))
 
     controls = plant.control_names
-    pairs = tuple((f"amplitude_{m}", f"amplitude_{m[:-2]}_l") for m in muscles
-                  if m.endswith("_r") and f"{m[:-2]}_l" in muscles)
+    pairs = tuple((f"amplitude_{m}", f"amplitude_{with_side(split_side(m)[0], 'l')}")
+                  for m in muscles if split_side(m)[1] == "r"
+                  and with_side(split_side(m)[0], "l") in muscles)
     goals = [G.CadenceGoal("cadence", w["cadence"], target_rad_s=target),
              G.EffortGoal("effort", w["effort"], controls=controls),
              G.CoactivationGoal("coactivation", w["coactivation"], pairs=pairs)]

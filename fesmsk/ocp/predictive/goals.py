@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 
 from fesmsk.errors import InputError, check_choice
+from fesmsk.muscles.channels import split_side, with_side
 
 __all__ = ["GoalContext", "CadenceGoal", "EffortGoal", "ControlSquaredGoal", "CoactivationGoal",
            "MeanPowerGoal", "StateTrackingGoal",
@@ -212,10 +213,9 @@ def half_cycle_pairs(states, crank="crank", skip=WORK_STATES):
             continue
         if s == crank:
             out.append((s, s, math.pi))
-        elif s.endswith("_r"):
-            out.append((s, s[:-2] + "_l", 0.0))
-        elif s.endswith("_l"):
-            out.append((s, s[:-2] + "_r", 0.0))
+        elif s.endswith(("_r", "_l")):
+            base, side = split_side(s, "state")
+            out.append((s, with_side(base, "l" if side == "r" else "r"), 0.0))
         else:
             out.append((s, s, 0.0))
     return tuple(out)

@@ -72,7 +72,9 @@ PREROLL_PULSES = 60
 WORK = ("work_J", "arm_work_J", "drag_work_J", "clutch_loss_J")
 #: Ramos 2017's stimulated groups: quadriceps = rect_fem + vasti, hamstrings = hamstrings +
 #: bifemsh (both legs)
-MUSCLE_GROUPS = {"quadriceps": ("rect_fem", "vasti"), "hamstrings": ("hamstrings", "bifemsh")}
+from fesmsk.muscles.channels import muscles_of  # noqa: E402
+
+MUSCLE_GROUPS = {g: muscles_of(g) for g in ("quadriceps", "hamstrings")}
 #: achieved seat travel within 5 % of the target, stroke period within 2 % (the horizon is a
 #: whole number of pulse intervals)
 TRAVEL_TOLERANCE_REL = 0.05
