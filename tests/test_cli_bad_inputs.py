@@ -45,6 +45,7 @@ def _inputs(root: Path) -> None:
     (root / "params_list.json").write_text("[1, 2]\n")
     (root / "zero_scale.yaml").write_text("model:\n  a_scale_N_per_s: 0.0\n")
     (root / "pw.csv").write_text("time_s,pulse_width_us\n0,abc\n")
+    (root / "gains_bad.yaml").write_text("kp: 0.3\nkpp: 1\n")
     os.chmod(root / "ro", stat.S_IRUSR | stat.S_IXUSR | stat.S_IRGRP | stat.S_IXGRP)
 
 
@@ -192,6 +193,12 @@ CASES = [
      "lie in [90, 180] deg"),
     (MB + ["--seat-x-m", "nan", "--out", "m"], "seat_x_m = nan: must be finite"),
     (MB + ["--thigh-m", "-1", "--out", "m"], "thigh"),
+    # issue "No data lost": items 2 and 7
+    (["view", "trunc_model", "--html", ""], "--html = '': must name a file"),
+    (SIM + ["--gains", "gains_bad.yaml", "--out", "o"], "--gains gains_bad.yaml = 'kpp': "
+     "unknown key"),
+    (SIM + ["--gains", "tabs.yaml", "--out", "o"], "--gains = 'tabs.yaml': a readable YAML "
+     "file (while parsing"),
 ]
 
 
@@ -223,3 +230,28 @@ def test_every_command_prints_its_help(capsys):
     for name in names:
         assert main([*name, "--help"]) == 0, name
         assert "usage:" in capsys.readouterr().out
+
+
+def test_truncated_trajectory_is_one_line_error(tmp_path):
+    """view reads a result's trajectory.csv through the validated reader: a truncated last
+    line is an InputError naming the file and the line, not a TypeError (issue item 3)."""
+    from fesmsk.errors import InputError
+    from fesmsk.viz.result_view import _read_trajectory
+    p = tmp_path / "trajectory.csv"
+    p.write_text("time_s,crank_rad,vasti_r_activation\n0,0,0.1\n0.01,0.02,0.2\n0.02,0.0")
+    with pytest.raises(InputError, match="line 4 has fewer fields"):
+        _read_trajectory(p)
+    p.write_text("time_s,crank_rad\n0,zero\n")
+    with pytest.raises(InputError, match="crank_rad holds a value that is not a number"):
+        _read_trajectory(p)
+
+
+def test_unreachable_cadence_warns(tmp_path, capsys):
+    """simulate warns when the mean cadence misses the reference by more than 10 % (as
+    optimise does), and the summary records it (issue item 7)."""
+    out = tmp_path / "c200"
+    assert main(["simulate", *SUBJ, "--duration-s", "3", "--cadence-rpm", "200",
+                 "--no-progress", "--out", str(out)]) == 0
+    assert "warning: target missed beyond tolerance" in capsys.readouterr().out
+    t = json.loads((out / "summary.json").read_text())["targets"]
+    assert t["target_met"] is False and t["windows"][0]["reference_rpm"] == pytest.approx(200.0)

@@ -115,9 +115,15 @@ def load_gains(path) -> dict:
     try:
         tuned = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
     except (OSError, yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise InputError("--gains", str(path), f"a readable YAML file ({exc})") from None
+        why = " ".join(str(exc).split())            # the parser's message on one line
+        raise InputError("--gains", str(path), f"a readable YAML file ({why})") from None
     if not isinstance(tuned, dict):
         raise InputError("--gains", str(path), "a YAML mapping (fesmsk tune best.yaml)")
+    from fesmsk.studies.specs import TUNED_KEYS  # noqa: PLC0415
+    unknown = sorted(set(map(str, tuned)) - set(TUNED_KEYS))
+    if unknown:
+        raise InputError(f"--gains {path}", unknown[0], f"unknown key (keys of a fesmsk tune "
+                         f"best.yaml: {', '.join(TUNED_KEYS)})")
     return tuned
 
 

@@ -194,7 +194,11 @@ def run_view(args) -> int:
     from fesmsk.viz import export_html, serve
     from fesmsk.viz.result_view import is_result_folder, result_scene
 
+    from fesmsk.errors import InputError
     check_range("frames", args.frames, 2, 2000)
+    if args.html is not None and not args.html.strip():
+        raise InputError("--html", args.html, "must name a file (omit --html to serve the "
+                         "viewer instead)")
     if args.html:
         check_output_file(args.html, "--html")
     stale = stale_reason(args.dir)

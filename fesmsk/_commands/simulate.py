@@ -126,6 +126,11 @@ def report_cycling(res, out) -> None:
           f"overshoot {m['overshoot_rad_s']:.2f} rad/s")
     print(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'motion.mot'}, "
           f"{out / 'simulation.png'}")
+    for w in res.targets()["windows"]:
+        if not w["target_met"]:
+            print(f"warning: target missed beyond tolerance: mean cadence {w['mean_rpm']:.1f} "
+                  f"rpm for a {w['reference_rpm']:.1f} rpm reference in {w['t0_s']:g}-"
+                  f"{w['t1_s']:g} s ({100 * w['error_rel']:+.1f} %)")
 
 
 from fesmsk.viz.cycling_plots import plot_simulation  # noqa: E402,F401  (moved there)

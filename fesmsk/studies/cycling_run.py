@@ -21,6 +21,9 @@ from fesmsk.errors import InputError, check_range
 
 #: evaluation period of the window hill-climber (s); its first half settles
 HILL_CLIMB_PERIOD_S = 4.0
+#: a run's mean cadence within 10 % of the reference's mean in each metric window meets its
+#: target (the summary's ``targets`` block; ``fesmsk simulate`` warns otherwise)
+TARGET_TOLERANCE_REL = 0.10
 #: Ramos 2017 QHG-PI braking gain (Table 5.3), the default of ``ControllerSpec.braking_gain``
 DEFAULT_BRAKING_GAIN = 0.59
 #: Ramos 2017 QHG-PID derivative gain, the default of ``kd`` for the pid law
@@ -239,6 +242,28 @@ class CyclingResult:
     def metrics(self) -> dict:
         return self.trajectory.metrics
 
+    def targets(self) -> dict:
+        """Per metric window: mean reference and mean cadence (rpm), relative error, and
+        ``target_met`` (within :data:`TARGET_TOLERANCE_REL`); a window whose reference is 0
+        (or not finite) has no target."""
+        import numpy as np  # noqa: PLC0415
+
+        from fesmsk.units import RPM_TO_RAD_S  # noqa: PLC0415
+        tr = self.trajectory
+        out = []
+        for w in tr.metrics["windows"]:
+            sel = (tr.t_s >= w["t0_s"]) & (tr.t_s <= w["t1_s"])
+            ref = float(np.mean(tr.reference_rad_s[sel])) / RPM_TO_RAD_S if sel.any() else 0.0
+            got = float(w["mean_rpm"])
+            if not np.isfinite(ref) or ref <= 0.0:
+                continue
+            err = (got - ref) / ref
+            out.append({"t0_s": w["t0_s"], "t1_s": w["t1_s"], "reference_rpm": ref,
+                        "mean_rpm": got, "error_rel": err,
+                        "target_met": bool(abs(err) <= TARGET_TOLERANCE_REL)})
+        return {"tolerance_rel": TARGET_TOLERANCE_REL, "windows": out,
+                "target_met": all(x["target_met"] for x in out)}
+
     def summary(self) -> dict:
         d = self.program.describe()
         c = self.spec.controller
@@ -252,7 +277,8 @@ class CyclingResult:
                                 "delay_s": c.delay_s,
                                 "windows_deg": d["controller"]["windows_deg"],
                                 "fatigue": self.disturbances.get("fatigue")},
-                "metrics": self.trajectory.metrics}
+                "metrics": self.trajectory.metrics,
+                "targets": self.targets()}
 
     def write(self, out) -> Path:
         """Write the result's files into folder ``out`` (an output set's temporary folder)."""

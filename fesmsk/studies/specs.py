@@ -38,6 +38,11 @@ __all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "CycleSpec", "C
            "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
+#: keys of a tuned controller mapping (a ``fesmsk tune`` best.yaml, a preset's entries)
+TUNED_KEYS = ("controller", "kp", "ki", "kd", "a_c1_rad_s", "g_e", "g_de", "incremental",
+              "output_gain", "fsc_phase", "c2_start", "braking_gain", "braking_channels",
+              "windows_deg", "intensity", "damping", "rise_time_s", "source", "fitness_rad",
+              "command")
 #: the verified configuration of each law family (models/controllers/): what a run that names
 #: only the law gets (``ControllerSpec.base = "verified"``). Measured on Ramos 2017's protocol
 #: (1.80 m / 75 kg, RMSE in the 200 and 300 deg/s windows, docs/control.md):
@@ -237,6 +242,10 @@ class ControllerSpec:
         check_range("hill_climb_step_deg", self.hill_climb_step_deg, 0.0, 90.0, "deg")
         check_range("filter_s", self.filter_s, 0.0, 10.0, "s")
         check_range("seed", self.seed, 0, 2 ** 32 - 1)
+        unknown = sorted(set(self.tuned or {}) - set(TUNED_KEYS))
+        if unknown:
+            raise InputError(f"tuned.{unknown[0]}", self.tuned[unknown[0]], "is not a key of a "
+                             f"tuned controller (keys: {', '.join(TUNED_KEYS)})")
         if self.tuned is not None and self.tuned.get("controller", self.law) not in \
                 CONTROLLER_LAWS:
             raise InputError("tuned.controller", self.tuned.get("controller"),

@@ -44,13 +44,17 @@ def _read_trajectory(path: Path) -> dict:
             rows = list(csv.DictReader(fh))
         if not rows:
             raise ValueError("no rows")
+        for i, r in enumerate(rows, start=2):
+            if None in r or any(v is None for v in r.values()):
+                raise ValueError(f"line {i} has {'more' if None in r else 'fewer'} fields than "
+                                 "the header (truncated or edited)")
         out = {}
         for k in rows[0]:
             try:
                 out[k] = np.array([float(r[k]) for r in rows])
             except ValueError:
                 if k != "state":              # the rowing table's stroke-state labels
-                    raise
+                    raise ValueError(f"column {k} holds a value that is not a number") from None
         return out
     except (OSError, ValueError, KeyError, UnicodeDecodeError) as exc:
         raise InputError("trajectory.csv", str(path), f"is not a readable fesmsk trajectory "
