@@ -6,6 +6,7 @@ import argparse
 
 from fesmsk._commands._args import number
 from fesmsk._commands._cluster import add_parallel_args, checked_tls
+from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 
 _EPILOG = """examples:
   fesmsk design-study --out out/design                       # NSGA-II + both sweeps
@@ -29,8 +30,8 @@ def register(subparsers) -> None:
                     "flywheel (Abdulla 2021): maximise efficiency, minimise cadence error.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--study", choices=("all", "nsga2", "sweeps"), default="all")
-    p.add_argument("--height-m", type=number(1.0, 2.3, "m"), default=1.80)
-    p.add_argument("--mass-kg", type=number(20.0, 250.0, "kg"), default=70.0)
+    p.add_argument("--height-m", type=number(*HEIGHT_RANGE_M, "m"), default=1.80)
+    p.add_argument("--mass-kg", type=number(*MASS_RANGE_KG, "kg"), default=70.0)
     p.add_argument("--sex", choices=("male", "female"), default="male")
     p.add_argument("--table", choices=("winter", "deleva"), default="winter")
     p.add_argument("--cadence-rpm", type=number(5.0, 120.0, "rpm"), default=35.0)

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from fesmsk._commands._args import number, input_path
+from fesmsk._commands._args import input_path, number
+from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 
 _EPILOG = """examples:
   fesmsk seat-study --subjects models/subjects/jafari2022.yaml --out results/seat_study
@@ -31,8 +32,8 @@ def register(subparsers) -> None:
                                       "flags given here override it")
     src.add_argument("--subjects", type=input_path, help="subject file, e.g. models/subjects/jafari2022.yaml")
     src.add_argument("--subject-names", nargs="+", help="run only these subjects of the file")
-    src.add_argument("--height-m", type=number(0.5, 2.5, "m"))
-    src.add_argument("--mass-kg", type=number(10.0, 400.0, "kg"))
+    src.add_argument("--height-m", type=number(*HEIGHT_RANGE_M, "m"))
+    src.add_argument("--mass-kg", type=number(*MASS_RANGE_KG, "kg"))
     src.add_argument("--sex", choices=("male", "female"))
     src.add_argument("--age-years", type=number(0.0, 120.0, "years"),
                      help="picks the Anderson/Jafari age group of the default muscle parameters")

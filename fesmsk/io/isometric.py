@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 from fesmsk.errors import InputError, check_range
 from fesmsk.io.atomic import write_csv, write_json
 
@@ -235,8 +236,8 @@ def _read_meta(path: Path) -> SubjectMeta:
                               "stimulator.amplitude_max_mA", where, 0.0, 1000.0))
     return SubjectMeta(
         subject_id=str(req("subject_id")),
-        height_m=_num(req("height_m"), "height_m", where, 0.5, 2.5),
-        mass_kg=_num(req("mass_kg"), "mass_kg", where, 10.0, 300.0),
+        height_m=_num(req("height_m"), "height_m", where, *HEIGHT_RANGE_M),
+        mass_kg=_num(req("mass_kg"), "mass_kg", where, *MASS_RANGE_KG),
         sex=_choice(req("sex"), "sex", SEXES, where),
         leg=_choice(req("leg"), "leg", SIDES, where),
         knee_range_deg=(k_lo, k_hi), ergometer=erg, stimulator=stim,

@@ -105,9 +105,10 @@ def check_identification(data, where: str = "params.json", require_ding: bool = 
     if sub is not None:          # version-1 files may lack it (fallback: subject.json)
         if not isinstance(sub, Mapping):
             raise InputError(f"{where}:subject", sub, "must be an object")
+        from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG  # noqa: PLC0415
         from fesmsk.errors import check_range  # noqa: PLC0415
-        check_range(f"{where}:subject.height_m", sub.get("height_m"), 1.0, 2.3, "m")
-        check_range(f"{where}:subject.mass_kg", sub.get("mass_kg"), 20.0, 250.0, "kg")
+        check_range(f"{where}:subject.height_m", sub.get("height_m"), *HEIGHT_RANGE_M, "m")
+        check_range(f"{where}:subject.mass_kg", sub.get("mass_kg"), *MASS_RANGE_KG, "kg")
         if sub.get("sex") not in ("male", "female"):
             raise InputError(f"{where}:subject.sex", sub.get("sex"), "male or female")
     elif data.get("format_version", 1) >= 2:

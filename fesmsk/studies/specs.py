@@ -111,10 +111,11 @@ class SubjectSpec:
     name: str = "subject"
 
     def __post_init__(self):
-        _opt_range("height_m", self.height_m, 1.0, 2.3, "m")
+        from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG  # noqa: PLC0415
+        _opt_range("height_m", self.height_m, *HEIGHT_RANGE_M, "m")
         for k, v in self.segment_lengths_m.items():
             check_range(f"segment_lengths_m.{k}", v, 0.01, 1.5, "m")
-        _opt_range("mass_kg", self.mass_kg, 20.0, 250.0, "kg")
+        _opt_range("mass_kg", self.mass_kg, *MASS_RANGE_KG, "kg")
         if self.identified is None:
             missing = [n for n in ("height_m", "mass_kg", "sex") if getattr(self, n) is None]
             if missing:
@@ -597,8 +598,9 @@ class DesignStudy:
 
     def __post_init__(self):
         s = self.setup
-        check_range("setup.height_m", s.height_m, 1.0, 2.3, "m")
-        check_range("setup.mass_kg", s.mass_kg, 20.0, 250.0, "kg")
+        from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG  # noqa: PLC0415
+        check_range("setup.height_m", s.height_m, *HEIGHT_RANGE_M, "m")
+        check_range("setup.mass_kg", s.mass_kg, *MASS_RANGE_KG, "kg")
         check_range("setup.cadence_rpm", s.cadence_rpm, 5.0, 120.0, "rpm")
         check_range("setup.duration_s", s.duration_s, 2.0, 600.0, "s")
         if s.sex not in ("male", "female"):

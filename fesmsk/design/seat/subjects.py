@@ -21,6 +21,7 @@ import math
 from pathlib import Path
 from typing import Mapping
 
+from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 from fesmsk.errors import InputError, check_choice, check_range
 from fesmsk.params import build, load_yaml
 
@@ -159,12 +160,20 @@ def load_subjects(path: str | Path = DEFAULT_SUBJECT_FILE) -> dict[str, SeatSubj
         if unknown:
             raise InputError(f"{where}.{unknown[0]}", rec[unknown[0]],
                              f"unknown key; allowed: {', '.join(sorted(_SUBJECT_KEYS))}")
-        for k in ("l_th_cm", "l_l_cm", "muscles"):
+        for k in ("sex", "l_th_cm", "l_l_cm", "muscles"):
             if k not in rec:
                 raise InputError(f"{where}.{k}", None, "required key is missing")
-        h = check_range(f"{where}.height_cm", rec["height_cm"], 50, 250, "cm") / 100 \
+        check_choice(f"{where}.sex", rec["sex"], ("male", "female"))
+        if isinstance(rec["muscles"], Mapping):
+            missing = [g for g in MUSCLE_GROUPS if g not in rec["muscles"]]
+            if missing:
+                raise InputError(f"{where}.muscles", sorted(rec["muscles"]),
+                                 f"needs every group of the study ({', '.join(MUSCLE_GROUPS)}); "
+                                 f"missing {', '.join(missing)}")
+        h = check_range(f"{where}.height_cm", rec["height_cm"], 100 * HEIGHT_RANGE_M[0],
+                        100 * HEIGHT_RANGE_M[1], "cm") / 100 \
             if "height_cm" in rec else math.nan
-        m = check_range(f"{where}.mass_kg", rec["mass_kg"], 10, 400, "kg") \
+        m = check_range(f"{where}.mass_kg", rec["mass_kg"], *MASS_RANGE_KG, "kg") \
             if "mass_kg" in rec else math.nan
         mgh = m * g * h if math.isfinite(m * h) else None
         out[str(name)] = SeatSubject(
@@ -293,8 +302,8 @@ def subject_from_anthropometry(height_m: float, mass_kg: float, sex: str, *,
     ``table='winter'`` reproduces Jafari's Table I (l_th = 0.245 H, l_l = 0.285 H); measured
     ``thigh_m``/``leg_m`` override the table.
     """
-    h = check_range("height_m", height_m, 0.5, 2.5, "m")
-    m = check_range("mass_kg", mass_kg, 10.0, 400.0, "kg")
+    h = check_range("height_m", height_m, *HEIGHT_RANGE_M, "m")
+    m = check_range("mass_kg", mass_kg, *MASS_RANGE_KG, "kg")
     check_choice("sex", sex, ("male", "female"))
     if age_years is not None:
         age_years = check_range("age_years", age_years, 0.0, 120.0, "years")
