@@ -143,6 +143,7 @@ def _run(dirs, out_dir, force, workers, scheduler, tls, progress, plot, config) 
     from fesmsk.ocp.identification import executors, report  # noqa: PLC0415
 
     rows = BatchRows()
+    t_start = time.time() - 1.0        # file times have a coarse resolution on some systems
     bar = _progress(len(dirs), progress)
 
     def done(d, fut):
@@ -178,7 +179,31 @@ def _run(dirs, out_dir, force, workers, scheduler, tls, progress, plot, config) 
             ex.shutdown(wait=True, cancel_futures=True)
     bar.close()
     rows.interrupted_by = flag.signum
+    if flag.signum is not None:
+        _finished_on_disk(rows, out_dir, t_start)
     return rows
+
+
+def _finished_on_disk(rows, out_dir, t_start: float) -> None:
+    """After an interrupt, a subject reported as stopped while running whose result set was
+    committed by this run (a params.json or error.json newer than the run's start, no
+    STALE.json) had in fact finished: report what it wrote."""
+    from fesmsk.io.outset import STALE_NAME  # noqa: PLC0415
+    from fesmsk.ocp.identification import report  # noqa: PLC0415
+    for i, r in enumerate(rows):
+        if r["status"] != "interrupted" or r["run"] != "stopped while running":
+            continue
+        d = Path(out_dir) / r["subject"]
+        if (d / STALE_NAME).exists():
+            continue
+        params, err = d / "params.json", d / "error.json"
+        if params.is_file() and params.stat().st_mtime >= t_start:
+            rows[i] = report.summary_row(r["subject"], _load_json(params),
+                                         run="identified (finished as the run stopped)")
+        elif err.is_file() and err.stat().st_mtime >= t_start:
+            e = _load_json(err) or {}
+            rows[i] = report.summary_row(r["subject"], None, "failed", str(e.get("error", "")),
+                                         run="identified (finished as the run stopped)")
 
 
 def folder_rows(out_dir: Path, skip: set) -> list[dict]:

@@ -102,6 +102,9 @@ def run_tasks(items, submit, capacity: int, on_done, on_stopped, kill=None,
                 time.sleep(0.05)
         if flag.hard:
             for f, item in running.items():
+                if f.done() and not f.cancelled():     # finished before the stop: report it
+                    on_done(item, f)
+                    continue
                 f.cancel()
                 on_stopped(item, True)
             if kill is not None:
