@@ -53,6 +53,23 @@ def _os_message(exc: OSError) -> str:
     return f"{names}: {exc.strerror or exc}" if names else str(exc.strerror or exc)
 
 
+def _cleanup(reason: str) -> None:
+    """Abort the open output sets with further Ctrl-C / SIGTERM held off: a second signal
+    (a double Ctrl-C, a wrapper forwarding the group's signal) must not interrupt the clean-up
+    and print a traceback."""
+    from fesmsk.io.outset import abort_open
+    held = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+            if sig is not None:
+                held[sig] = signal.signal(sig, signal.SIG_IGN)
+    try:
+        abort_open(reason)
+    finally:
+        for sig, h in held.items():
+            signal.signal(sig, h)
+
+
 def _check_out_early(args) -> None:
     """Before any work: ``--out`` / ``--html`` is not a declared input and does not contain
     one (:func:`fesmsk.io.outset.check_against_inputs`; the output set checks the rest)."""
@@ -80,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from fesmsk.io.outset import abort_open, clear_inputs
+    from fesmsk.io.outset import clear_inputs
 
     clear_inputs()          # inputs are declared while the arguments are parsed
     parser = build_parser()
@@ -97,27 +114,27 @@ def main(argv: list[str] | None = None) -> int:
         _check_out_early(args)
         rc = args.func(args)
     except FesmskError as exc:
-        abort_open(str(exc))
+        _cleanup(str(exc))
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        abort_open("interrupted (Ctrl-C)")
+        _cleanup("interrupted (Ctrl-C)")
         print("interrupted", file=sys.stderr)
         return 130
     except Terminated as exc:
-        abort_open(f"terminated by signal {signal.Signals(exc.signum).name}")
+        _cleanup(f"terminated by signal {signal.Signals(exc.signum).name}")
         print(f"terminated ({signal.Signals(exc.signum).name})", file=sys.stderr)
         return 128 + exc.signum
     except OSError as exc:
-        abort_open(_os_message(exc))
+        _cleanup(_os_message(exc))
         print(f"error: {_os_message(exc)}", file=sys.stderr)
         return 2
     except MemoryError:
-        abort_open("out of memory")
+        _cleanup("out of memory")
         print("error: out of memory (reduce the problem size)", file=sys.stderr)
         return 2
     except BaseException as exc:
-        abort_open(f"internal error {type(exc).__name__}")
+        _cleanup(f"internal error {type(exc).__name__}")
         raise
     finally:
         for sig, handler in saved.items():

@@ -60,4 +60,11 @@ def pool_worker_init(parent_pid: int) -> None:
     terminal sends SIGINT to the whole process group; the parent decides what stops), and the
     worker dies with the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):   # not the parent's
+        if sig is not None:                                        # (fesmsk.cli) handlers:
+            signal.signal(sig, signal.SIG_DFL)                     # terminate quietly
+    # blocked as well: a library that installs its own SIGINT handler later (CasADi does
+    # around its calls) must not turn the group's Ctrl-C into a worker traceback
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     exit_with_parent(parent_pid, pdeathsig=signal.SIGKILL, exit_signal=signal.SIGKILL)

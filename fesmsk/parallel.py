@@ -55,17 +55,15 @@ class TaskRunner:
         if self.scheduler is not None:
             self._client = dask_client(self.scheduler, self.tls)
         elif self.workers > 0:
-            from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
-
-            from fesmsk.lifecycle import pool_worker_init  # noqa: PLC0415
-            self._pool = ProcessPoolExecutor(max_workers=self.workers,
-                                             initializer=pool_worker_init,
-                                             initargs=(os.getpid(),))
+            self._pool = _started_pool(self.workers)
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, exc_type, exc, tb):
         if self._pool is not None:
-            self._pool.shutdown(wait=True, cancel_futures=True)
+            if exc_type is not None and not issubclass(exc_type, Exception):
+                _kill_pool(self._pool)   # Ctrl-C / SIGTERM: stop now, do not finish the queue
+            else:
+                self._pool.shutdown(wait=True, cancel_futures=True)
         if self._client is not None:
             self._client.close()
         self._pool = self._client = None
@@ -98,6 +96,50 @@ class TaskRunner:
             if on_done:
                 on_done()
         return out
+
+
+def _started_pool(workers: int):
+    """A process pool whose workers exist, with SIGINT blocked, before this returns.
+
+    The workers are forked (all at once: the fork start method launches every worker at the
+    first submit) while this process blocks SIGINT, so that a Ctrl-C sent to the process group
+    while a worker is still starting cannot kill it before its initializer ignores SIGINT (a
+    worker dead in its start-up broke the pool and left ``fesmsk tune`` hanging at 0 % CPU).
+    A Ctrl-C that arrives meanwhile stays pending and is raised here once the pool is up; the
+    pool is then stopped before it propagates."""
+    import signal  # noqa: PLC0415
+    from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
+
+    from fesmsk.lifecycle import pool_worker_init  # noqa: PLC0415
+    mask = hasattr(signal, "pthread_sigmask")
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if mask else None
+    pool = None
+    try:
+        pool = ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_init,
+                                   initargs=(os.getpid(),))
+        pool.submit(os.getpid).result()          # forks the workers now
+    finally:
+        try:
+            if mask:
+                signal.pthread_sigmask(signal.SIG_SETMASK, old)   # a pending Ctrl-C: here
+        except BaseException:
+            if pool is not None:
+                _kill_pool(pool)
+            raise
+    return pool
+
+
+def _kill_pool(pool) -> None:
+    """Terminate a pool's workers and drop its queue (an interrupt ends within seconds)."""
+    procs = list(getattr(pool, "_processes", {}).values())
+    for p in procs:
+        try:
+            p.terminate()
+        except (OSError, AttributeError):  # pragma: no cover - already gone
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        p.join(timeout=2.0)
 
 
 # ----------------------------------------------------------------------------------- Dask
