@@ -119,7 +119,7 @@ def test_model_build_twice_and_view_warns_on_stale(tmp_path, capsys):
             "--ergometer", "cycle", "--out", str(out)]
     assert main(args) == 0
     first = json.loads((out / MANIFEST_NAME).read_text())
-    assert set(first["files"]) == {"subject.urdf", "model.json", "stick.png"}
+    assert set(first["files"]) == {"subject.urdf", "model.json", "stick.png", "spec.json"}
     assert main(args) == 0                                            # replaces its own set
     (out / STALE_NAME).write_text(json.dumps({"reason": "a later run failed"}))
     assert main(["view", str(out), "--html", str(tmp_path / "v.html")]) == 0
@@ -188,7 +188,7 @@ def test_design_study_sweeps_write_one_set(tmp_path, monkeypatch):
                  "--no-progress", "--out", str(out)]) == 0
     man = json.loads((out / MANIFEST_NAME).read_text())
     assert set(man["files"]) == {"positions.csv", "positions.png", "gears.csv", "gears.png",
-                                 "summary.json"}
+                                 "summary.json", "spec.json"}
     with open(out / "positions.csv") as fh:
         rows = list(csv.DictReader(fh))
     assert [(float(r["seat_x_m"]), float(r["vertical_m"])) for r in rows] == [(0.70, 0.0),

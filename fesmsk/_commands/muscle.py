@@ -115,13 +115,10 @@ def run_simulate(args) -> int:
     from fesmsk.muscles.activation.pulses import PULSE_WIDTH_RANGE_US, pulse_train
 
     check_output_file(args.out)
-    freq = check_range("frequency_hz", args.frequency_hz, 0.0, 100.0, "Hz")
-    if freq <= 0:
-        raise InputError("frequency_hz", args.frequency_hz, "must be > 0 Hz")
-    dur = check_range("duration_s", args.duration_s, 0.0, 3600.0, "s")
-    if dur <= 0:
-        raise InputError("duration_s", args.duration_s, "must be > 0 s")
+    freq = check_range("frequency_hz", args.frequency_hz, 1.0, 100.0, "Hz")   # as stimulators
     dt_out = check_range("sample_s", args.sample_s, 1e-5, 0.1, "s")
+    dur = check_range("duration_s", args.duration_s, max(1e-3, dt_out), 3600.0,
+                      "s (at least one output sample)")
     uses_pw = args.model != "ding2003" and args.model != "ding2003-fatigue"
     if args.pulse_width_us is not None:
         if not uses_pw:

@@ -60,6 +60,62 @@ SEAT_RANGES = {"seat_x_m": (0.0, 2.0, "m"), "seat_y_m": (-1.0, 2.0, "m"),
                "crank_length_m": (0.05, 0.4, "m"), "trunk_rad": (0.0, 3.1416, "rad")}
 
 
+#: numeric keys of a tuned controller and their ranges (those of the flags and the GA space)
+TUNED_NUMBERS = {"kp": (0.0, 100.0), "ki": (0.0, 100.0), "kd": (0.0, 100.0),
+                 "a_c1_rad_s": (0.0, 100.0), "g_e": (0.0, 1e3), "g_de": (0.0, 1e3),
+                 "output_gain": (0.0, 10.0), "braking_gain": (0.0, 1.0),
+                 "intensity": (0.0, 1.0), "damping": (0.05, 10.0),
+                 "rise_time_s": (0.1, 100.0), "fitness_rad": (0.0, None)}
+
+
+def check_tuned(tuned, field: str = "tuned") -> None:
+    """A tuned controller mapping (a ``fesmsk tune`` best.yaml): known keys, numbers finite
+    and in range, windows ``{channel: [on_deg, off_deg]}``, braking channels by name
+    (InputError naming ``field.key``)."""
+    if not isinstance(tuned, dict):
+        raise InputError(field, tuned, "must be a mapping")
+    unknown = sorted(set(map(str, tuned)) - set(TUNED_KEYS))
+    if unknown:
+        raise InputError(f"{field}.{unknown[0]}", tuned[unknown[0]], "is not a key of a "
+                         f"tuned controller (keys: {', '.join(TUNED_KEYS)})")
+    for k, (lo, hi) in TUNED_NUMBERS.items():
+        if k in tuned:
+            v = tuned[k]
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise InputError(f"{field}.{k}", v, "must be a number")
+            check_range(f"{field}.{k}", v, lo, hi)
+    if "controller" in tuned and tuned["controller"] not in CONTROLLER_LAWS:
+        raise InputError(f"{field}.controller", tuned["controller"],
+                         f"one of {', '.join(CONTROLLER_LAWS)}")
+    if "incremental" in tuned and not isinstance(tuned["incremental"], bool):
+        raise InputError(f"{field}.incremental", tuned["incremental"], "must be true or false")
+    if "fsc_phase" in tuned and tuned["fsc_phase"] not in ("oscillator", "crank"):
+        raise InputError(f"{field}.fsc_phase", tuned["fsc_phase"], "oscillator or crank")
+    if "c2_start" in tuned and tuned["c2_start"] not in ("zero", "measured"):
+        raise InputError(f"{field}.c2_start", tuned["c2_start"], "zero or measured")
+    for k in ("source", "command"):
+        if k in tuned and not isinstance(tuned[k], str):
+            raise InputError(f"{field}.{k}", tuned[k], "must be text")
+    from fesmsk.muscles.channels import channel_map  # noqa: PLC0415
+    chans = tuple(channel_map()["channels"])
+    if "windows_deg" in tuned:
+        w = tuned["windows_deg"]
+        if not isinstance(w, dict) or not w:
+            raise InputError(f"{field}.windows_deg", w, "must map channels to [on_deg, off_deg]")
+        for ch, edges in w.items():
+            if ch not in chans:
+                raise InputError(f"{field}.windows_deg", ch, f"a channel: {', '.join(chans)}")
+            if not isinstance(edges, (list, tuple)) or len(edges) != 2 or any(
+                    isinstance(e, bool) or not isinstance(e, (int, float)) for e in edges):
+                raise InputError(f"{field}.windows_deg.{ch}", edges, "must be [on_deg, off_deg]")
+            for e in edges:
+                check_range(f"{field}.windows_deg.{ch}", e, -720.0, 720.0, "deg")
+    if "braking_channels" in tuned:
+        b = tuned["braking_channels"]
+        if not isinstance(b, (list, tuple)) or any(c not in chans for c in b):
+            raise InputError(f"{field}.braking_channels", b, f"a list of {', '.join(chans)}")
+
+
 def _opt_range(name, value, lo, hi, unit=""):
     if value is not None:
         check_range(name, value, lo, hi, unit)
@@ -243,10 +299,8 @@ class ControllerSpec:
         check_range("hill_climb_step_deg", self.hill_climb_step_deg, 0.0, 90.0, "deg")
         check_range("filter_s", self.filter_s, 0.0, 10.0, "s")
         check_range("seed", self.seed, 0, 2 ** 32 - 1)
-        unknown = sorted(set(self.tuned or {}) - set(TUNED_KEYS))
-        if unknown:
-            raise InputError(f"tuned.{unknown[0]}", self.tuned[unknown[0]], "is not a key of a "
-                             f"tuned controller (keys: {', '.join(TUNED_KEYS)})")
+        if self.tuned is not None:
+            check_tuned(self.tuned)
         if self.tuned is not None and self.tuned.get("controller", self.law) not in \
                 CONTROLLER_LAWS:
             raise InputError("tuned.controller", self.tuned.get("controller"),

@@ -38,7 +38,7 @@ def is_result_folder(directory) -> bool:
     return (d / "summary.json").is_file() and (d / "trajectory.csv").is_file()
 
 
-def _read_trajectory(path: Path) -> dict:
+def _read_trajectory(path: Path, required=("time_s",)) -> dict:
     try:
         with open(path, newline="", encoding="utf-8") as fh:
             rows = list(csv.DictReader(fh))
@@ -48,6 +48,10 @@ def _read_trajectory(path: Path) -> dict:
             if None in r or any(v is None for v in r.values()):
                 raise ValueError(f"line {i} has {'more' if None in r else 'fewer'} fields than "
                                  "the header (truncated or edited)")
+        missing = [k for k in required if k not in rows[0]]
+        if missing:
+            head = ", ".join(map(str, rows[0]))[:80]
+            raise ValueError(f"no column {missing[0]} (header: {head})")
         out = {}
         for k in rows[0]:
             try:
@@ -118,7 +122,9 @@ def result_scene(directory, max_frames: int = 300) -> dict:
         raise InputError("summary.json:subject", subj, f"needs height_m, mass_kg, sex "
                          f"({exc})") from None
     table = segment_table(subject)
-    tr = _read_trajectory(d / "trajectory.csv")
+    rowing = summary.get("ergometer") == "rowing"
+    tr = _read_trajectory(d / "trajectory.csv", ("time_s", "seat_m", "handle_m") if rowing
+                          else ("time_s", "crank_deg"))
     t = tr["time_s"]
     step = max(1, int(np.ceil(t.size / int(max_frames))))
     idx = np.arange(0, t.size, step)
