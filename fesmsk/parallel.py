@@ -155,6 +155,9 @@ def _is_loopback(host: str) -> bool:
 
 def check_scheduler(address: str, tls: dict | None = None) -> list[str]:
     """Validate a scheduler address and its TLS files; return warnings (one line each)."""
+    import importlib.util  # noqa: PLC0415
+    if importlib.util.find_spec("distributed") is None:
+        raise InputError("--scheduler", address, 'needs Dask: pip install "fesmsk[cluster]"')
     tls = {k: v for k, v in (tls or {}).items() if v}
     if not str(address).startswith(("tcp://", "tls://", "inproc://")):
         raise InputError("--scheduler", address, "must be an address like tcp://HOST:PORT or "

@@ -65,3 +65,41 @@ def test_seat_subjects_file_checked(tmp_path, capsys, edit, needle):
     msg = _one_line_error(capsys, needle)
     assert "S1" in msg
     assert not (tmp_path / "o").exists()
+
+
+def test_near_duplicate_subjects_flagged(tmp_path):
+    """A subject whose recording is another's plus noise (sigma 0.02 N m) is flagged; the
+    shipped S001 and S002 are different subjects and are not (issue item 7)."""
+    import numpy as np
+
+    from fesmsk.ocp.identification.batch import near_duplicates
+    for s in ("S001", "S002"):
+        shutil.copytree(model_file("example_data", s), tmp_path / s)
+    shutil.copytree(model_file("example_data", "S001"), tmp_path / "S009")
+    lines = (tmp_path / "S009" / "torque.csv").read_text().splitlines()
+    rng = np.random.default_rng(0)
+    out = [lines[0]]
+    for ln in lines[1:]:
+        trial, t, y = ln.split(",")
+        out.append(f"{trial},{t},{float(y) + rng.normal(0, 0.02):.6f}")
+    (tmp_path / "S009" / "torque.csv").write_text("\n".join(out) + "\n")
+    dup = near_duplicates([tmp_path / s for s in ("S001", "S002", "S009")])
+    assert dup == {"S001": ["S009"], "S009": ["S001"]}
+
+
+def test_view_html_over_a_writable_file(tmp_path, capsys):
+    """An existing writable (mode 0644, no x bit) --html file is replaced, not called
+    read-only (issue item 7); a 0444 file is refused naming the flag."""
+    import os
+    model = tmp_path / "m"
+    assert main(["model", "build", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 "--ergometer", "cycle", "--out", str(model)]) == 0
+    html = tmp_path / "v.html"
+    html.write_text("old")
+    os.chmod(html, 0o644)
+    assert main(["view", str(model), "--html", str(html)]) == 0
+    assert html.read_text() != "old"
+    os.chmod(html, 0o444)
+    capsys.readouterr()
+    assert main(["view", str(model), "--html", str(html)]) == 2   # the bits decide, as root too
+    _one_line_error(capsys, "--html")

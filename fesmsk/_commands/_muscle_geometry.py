@@ -94,11 +94,12 @@ def plot_moment_arms(out_dir, args) -> list[Path]:
     from fesmsk.muscles.layer import MuscleLayer
     from fesmsk.viz.muscle_plots import plot_crank_torques, plot_moment_arm_curves
 
-    ns = argparse.Namespace(height_m=getattr(args, "height_m", None) or 1.80,
-                            mass_kg=getattr(args, "mass_kg", None) or 75.0,
-                            sex=getattr(args, "sex", None) or "male",
-                            table=getattr(args, "table", None) or "deleva",
-                            muscle_set=getattr(args, "muscle_set", None) or "gait10dof18musc")
+    def given(name, default):           # 0 is a value (refused by the flag), not "not given"
+        v = getattr(args, name, None)
+        return default if v is None else v
+    ns = argparse.Namespace(height_m=given("height_m", 1.80), mass_kg=given("mass_kg", 75.0),
+                            sex=given("sex", "male"), table=given("table", "deleva"),
+                            muscle_set=given("muscle_set", "gait10dof18musc"))
     g = _geometry(ns)
     who = f"{ns.height_m:g} m, {ns.mass_kg:g} kg {ns.sex} ({ns.table}), {ns.muscle_set}"
     paths = plot_moment_arm_curves(g, out_dir, "r", title=who)

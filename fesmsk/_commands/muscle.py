@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from fesmsk._commands._args import input_path
+from fesmsk._commands._args import input_path, number
+from fesmsk.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 
 MODELS = ("ding2003", "ding2007", "ding2003-fatigue", "ding2007-fatigue", "riener")
 
@@ -48,8 +49,8 @@ def register(subparsers) -> None:
                     help="also plot moment arms and crank torques (muscle geometry area)")
     subj = pl.add_argument_group("subject of the --moment-arms figures (default 1.80 m, 75 kg "
                                  "male, de Leva)")
-    subj.add_argument("--height-m", type=float)
-    subj.add_argument("--mass-kg", type=float)
+    subj.add_argument("--height-m", type=number(*HEIGHT_RANGE_M, "m"))
+    subj.add_argument("--mass-kg", type=number(*MASS_RANGE_KG, "kg"))
     subj.add_argument("--sex", choices=("male", "female"))
     subj.add_argument("--table", choices=("deleva", "winter"))
     pl.set_defaults(func=run_plot)

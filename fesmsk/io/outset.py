@@ -107,12 +107,15 @@ def _nearest_existing(path: Path) -> Path:
 
 
 def _writable(path: Path) -> bool:
-    """Write access by the permission bits *and* access(2) (root passes access(2) always)."""
+    """Write access by the permission bits *and* access(2) (root passes access(2) always);
+    a folder needs search (x) permission too, a file does not (a writable data file without
+    the x bit was called read-only)."""
     try:
         st = path.stat()
     except OSError:
         return False
-    return bool(st.st_mode & 0o222) and os.access(path, os.W_OK | os.X_OK)
+    need = os.W_OK | (os.X_OK if path.is_dir() else 0)
+    return bool(st.st_mode & 0o222) and os.access(path, need)
 
 
 def check_parent(path: Path, field: str) -> None:

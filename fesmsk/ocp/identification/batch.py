@@ -222,6 +222,37 @@ def folder_rows(out_dir: Path, skip: set) -> list[dict]:
     return out
 
 
+#: two subjects whose torque recordings correlate above this are flagged as near duplicates
+DUPLICATE_CORRELATION = 0.99
+
+
+def near_duplicates(dirs) -> dict:
+    """{subject: [other subjects]} whose torque.csv recordings (same length) correlate above
+    :data:`DUPLICATE_CORRELATION` (Pearson): one subject's data copied as another's, perhaps
+    with noise added. Unreadable files are skipped (the subject's own task reports them)."""
+    import numpy as np  # noqa: PLC0415
+    series = {}
+    for d in dirs:
+        try:
+            with open(Path(d) / "torque.csv", encoding="utf-8") as fh:
+                head = fh.readline().strip().split(",")
+                col = head.index("torque_Nm")
+                y = np.array([float(line.split(",")[col]) for line in fh if line.strip()])
+        except (OSError, ValueError, IndexError, UnicodeDecodeError):
+            continue
+        if y.size > 10 and np.all(np.isfinite(y)) and np.std(y) > 0:
+            series[Path(d).name] = y
+    out: dict = {}
+    names = sorted(series)
+    for i, a in enumerate(names):
+        for b in names[i + 1:]:
+            if series[a].size == series[b].size and \
+                    np.corrcoef(series[a], series[b])[0, 1] > DUPLICATE_CORRELATION:
+                out.setdefault(a, []).append(b)
+                out.setdefault(b, []).append(a)
+    return out
+
+
 def write_summary(out_dir: Path, rows) -> Path:
     rows = sorted(rows, key=lambda r: r["subject"])
     fields = ["subject", "status", "reason", "run", "error", "elapsed_s", "source"]
@@ -264,12 +295,25 @@ def run_batch(data_dirs, out_dir, workers: int | None = None, scheduler: str | N
     out_dir = check_batch_folder(out_dir, "identify", "--out", inputs=list(data_dirs) + dirs,
                                  own_files=("summary.csv", "spec.json"))
     lock = FolderLock(out_dir, "identify").acquire()   # before anything is created
+    created = not out_dir.exists()
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
         rows = _run(dirs, out_dir, force, min(w, len(dirs)) if w else 0, scheduler, tls,
                     progress, plot, config)
         rows.sort(key=lambda r: r["subject"])
+        dup = near_duplicates(dirs)
+        for r in rows:
+            r["near_duplicate_of"] = " ".join(dup.get(r["subject"], []))
+        for a in sorted(dup):
+            if a < min(dup[a]):
+                print(f"warning: subject {a}'s torque recording correlates above "
+                      f"{DUPLICATE_CORRELATION} with {', '.join(dup[a])}'s: the same data "
+                      "twice? (summary.csv: near_duplicate_of)", file=sys.stderr)
         write_summary(out_dir, list(rows) + folder_rows(out_dir, {r["subject"] for r in rows}))
+    except BaseException:
+        if created and out_dir.is_dir() and not any(out_dir.iterdir()):
+            out_dir.rmdir()              # e.g. an unreachable scheduler: leave nothing behind
+        raise
     finally:
         lock.release()
     return rows
