@@ -210,3 +210,15 @@ def test_readme_command(command, workdir):
     argv = shlex.split(command)[1:]
     assert main(argv) == 0, command
     _check(argv, workdir)
+
+
+def test_readme_python_example(capsys):
+    """The README's Python example runs and prints what its comment says: Ramos 2017's
+    protocol with the verified PI default, RMSE below 0.10 rad/s at 200 deg/s (the issue's
+    target; docs/control.md measures 0.068)."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, flags=re.S)
+    assert blocks, "the README has a Python example"
+    exec(compile(blocks[0], "README.md", "exec"), {})          # noqa: S102 - our own README
+    rmse = float(capsys.readouterr().out.strip().splitlines()[-1])
+    assert 0.03 < rmse <= 0.10, rmse
