@@ -17,6 +17,9 @@ class InputError(FesmskError, ValueError):
     """
 
     def __init__(self, field: str, value: Any, allowed: str, where: str | None = None):
+        field = str(field)
+        if not field.isprintable():        # a key with a control character stays one line
+            field = field.encode("unicode_escape").decode("ascii")
         self.field = field
         self.value = value
         self.allowed = allowed

@@ -52,32 +52,6 @@ def add_plant_args(parser, default_preset: str | None, preset_help: str,
                         "default 0.25, assumed)")
 
 
-def _subject(args):
-    from fesmsk.anthropometry import Subject  # noqa: PLC0415
-    from fesmsk.errors import InputError  # noqa: PLC0415
-
-    ident = geometry_id = None
-    if args.params is not None:
-        from fesmsk.plants.identified import identified_subject, load_identification  # noqa
-
-        ident = load_identification(args.params)
-        subj, geometry_id = identified_subject(ident)
-        over = {k: v for k, v in (("height_m", args.height_m), ("mass_kg", args.mass_kg),
-                                  ("sex", args.sex)) if v is not None}
-        if over:
-            subj = Subject(**{"height_m": subj.height_m, "mass_kg": subj.mass_kg,
-                              "sex": subj.sex, "table": args.table, "name": subj.name,
-                              "segment_lengths_m": subj.segment_lengths_m, **over})
-        return subj, ident, geometry_id
-    missing = [f"--{n.replace('_', '-')}" for n in ("height_m", "mass_kg", "sex")
-               if getattr(args, n) is None]
-    if missing:
-        raise InputError(", ".join(missing), None, "required without --params (give the "
-                         "subject, or an identification result)")
-    return (Subject(height_m=args.height_m, mass_kg=args.mass_kg, sex=args.sex,
-                    table=args.table), None, None)
-
-
 def plant_from_args(args, muscles):
     """(plant, summary dict) of the flags; ``muscles`` are the nominal Hill muscles."""
     from fesmsk._commands._specs import cycle_spec, subject_spec  # noqa: PLC0415

@@ -151,6 +151,9 @@ def run_simulate(args) -> int:
         cols["pulse_width_us"] = widths * 1e6
     else:
         pt = pulse_train(freq, dur)
+        if pt.size == 0:
+            raise InputError("duration_s", dur, f"must hold at least one pulse period "
+                             f"(1/f = {1.0 / freq:g} s at {freq:g} Hz)")
         fat = None
         if args.model.startswith("ding2003"):
             params, fat_p = ding2003.load_params(args.params or "muscles/ding2003.yaml")
