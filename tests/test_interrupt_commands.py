@@ -57,3 +57,17 @@ def test_ctrl_c_ends_within_10_s(tmp_path, argv, after_s):
     assert waited < 10.0
     leftovers = [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]
     assert not leftovers, leftovers                    # no partial folder, no lock file
+
+
+SEAT = ["seat-study", "--subjects", "models/subjects/jafari2022.yaml", "--workers", "2",
+        "--quiet"]
+
+
+def test_seat_study_ctrl_c(tmp_path):
+    """The seat study's pool is fesmsk's TaskRunner: Ctrl-C ends it as the GA's."""
+    import shutil
+    from fesmsk._paths import model_file
+    (tmp_path / "models" / "subjects").mkdir(parents=True)
+    shutil.copy(model_file("subjects", "jafari2022.yaml"),
+                tmp_path / "models" / "subjects" / "jafari2022.yaml")
+    test_ctrl_c_ends_within_10_s(tmp_path, SEAT, 2.0)

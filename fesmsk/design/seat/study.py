@@ -186,16 +186,13 @@ def run_subjects(subjects: dict[str, SeatSubject], spec: GridSpec, *, methods=(1
             results.append(_study_task(t))
             bar and bar.update(1)
     else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor
         from concurrent.futures.process import BrokenProcessPool
-        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else None
+
+        from fesmsk.parallel import TaskRunner     # workers ignore Ctrl-C, die with us
         try:
-            with ProcessPoolExecutor(max_workers=min(workers, len(tasks)),
-                                     mp_context=ctx) as pool:
-                for r in pool.map(_study_task, tasks):
-                    results.append(r)
-                    bar and bar.update(1)
+            with TaskRunner(min(workers, len(tasks))) as runner:
+                results = runner.map(_study_task, [(t,) for t in tasks],
+                                     on_done=(lambda: bar.update(1)) if bar else None)
         except (OSError, BrokenProcessPool) as exc:   # no usable process pool: run here
             print(f"warning: process pool unavailable ({exc}); running in-process",
                   file=sys.stderr)
