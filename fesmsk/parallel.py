@@ -115,17 +115,17 @@ def _started_pool(workers: int):
     old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT}) if mask else None
     pool = None
     try:
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_init,
-                                   initargs=(os.getpid(),))
-        pool.submit(os.getpid).result()          # forks the workers now
-    finally:
         try:
-            if mask:
-                signal.pthread_sigmask(signal.SIG_SETMASK, old)   # a pending Ctrl-C: here
-        except BaseException:
-            if pool is not None:
-                _kill_pool(pool)
-            raise
+            pool = ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_init,
+                                       initargs=(os.getpid(),))
+            pool.submit(os.getpid).result()      # forks the workers now
+        finally:
+            if mask:                             # a pending Ctrl-C is raised here, or one
+                signal.pthread_sigmask(signal.SIG_SETMASK, old)   # another thread took above
+    except BaseException:
+        if pool is not None:                     # __exit__ never runs for a failed __enter__
+            _kill_pool(pool)
+        raise
     return pool
 
 

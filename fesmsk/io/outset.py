@@ -87,7 +87,8 @@ def check_against_inputs(path, field: str, inputs=(), *, is_file: bool = False) 
             if out.exists():
                 listed = (read_manifest(src) or {}).get("files", {})
                 rel = str(out.relative_to(src))
-                if rel in listed or not (src / MANIFEST_NAME).is_file():
+                if rel in listed or rel in (MANIFEST_NAME, STALE_NAME) \
+                        or not (src / MANIFEST_NAME).is_file():
                     raise InputError(field, str(path), f"would overwrite {rel} of the input "
                                      f"folder {inp}; choose another file")
 
