@@ -49,7 +49,7 @@ def test_ctrl_c_ends_within_10_s(tmp_path, argv, after_s):
     assert proc.returncode in (130, 0), err            # 0: it had just finished writing
     assert "Traceback" not in err, err
     if proc.returncode == 130:
-        assert err.strip().splitlines()[-1] == "interrupted"
+        assert err.strip().splitlines()[-1] in ("interrupted", "interrupted (SIGINT)")
     time.sleep(0.5)
     alive = [p for p in tree if psutil.pid_exists(p)
              and psutil.Process(p).status() != psutil.STATUS_ZOMBIE]
@@ -71,3 +71,15 @@ def test_seat_study_ctrl_c(tmp_path):
     shutil.copy(model_file("subjects", "jafari2022.yaml"),
                 tmp_path / "models" / "subjects" / "jafari2022.yaml")
     test_ctrl_c_ends_within_10_s(tmp_path, SEAT, 2.0)
+
+
+@pytest.mark.parametrize("workers", ["0", "1"])
+def test_identify_ctrl_c(tmp_path, workers):
+    """identify gives the subjects in flight 7 s to finish after a Ctrl-C, then stops them:
+    the whole interrupt ends within 10 s, in this process or on a pool."""
+    import shutil
+    from fesmsk._paths import model_file
+    shutil.copytree(model_file("example_data"), tmp_path / "data")
+    test_ctrl_c_ends_within_10_s(tmp_path, ["identify", "data", "--workers", workers,
+                                            "--no-progress"], 4.0)
+    assert "interrupted" in (tmp_path / "out" / "summary.csv").read_text()

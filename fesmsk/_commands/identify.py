@@ -16,8 +16,8 @@ _EPILOG = """examples:
 Writes OUT/<subject>/params.json + fit.png (or error.json) and OUT/summary.csv (every subject
 folder in OUT: status ok | poor-fit | failed | interrupted, the reason, what this run did).
 A subject is redone when its data or the options changed (content hash). One run per OUT at a
-time. Ctrl-C: no new subjects, running ones finish (Ctrl-C again stops them), summary.csv is
-written, exit status 130. Exit status 1 if any subject is not ok."""
+time. Ctrl-C: no new subjects, running ones get 7 s to finish (Ctrl-C again stops them at
+once), summary.csv is written, exit status 130. Exit status 1 if any subject is not ok."""
 
 
 def register(subparsers) -> None:

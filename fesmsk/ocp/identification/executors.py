@@ -3,9 +3,10 @@
 All three go through :func:`run_tasks`, which keeps at most ``capacity`` tasks in flight
 (submitting the next one when one finishes) and owns the signals while it runs:
 
-* Ctrl-C (SIGINT) once: nothing more is submitted, the subjects in flight finish and are
-  reported; the not-started ones become ``interrupted``. A second Ctrl-C, or SIGTERM /
-  SIGHUP: the workers are terminated and the subjects in flight become ``interrupted`` too.
+* Ctrl-C (SIGINT) once: nothing more is submitted, the subjects in flight may finish within
+  :data:`GRACE_S` and are reported; the not-started ones become ``interrupted``. After the
+  grace period, a second Ctrl-C, or SIGTERM / SIGHUP: the workers are terminated and the
+  subjects still in flight become ``interrupted`` too (every interrupt ends within 10 s).
 * Pool workers ignore SIGINT (the terminal sends it to the whole process group; the parent
   decides) and die with the parent (:func:`fesmsk.lifecycle.pool_worker_init`), so a
   SIGKILLed ``fesmsk identify`` leaves no worker finishing its queue.
@@ -27,6 +28,8 @@ from dataclasses import dataclass
 
 from fesmsk.errors import InputError
 
+#: seconds the subjects in flight get to finish after a first Ctrl-C
+GRACE_S = 7.0
 STOP_SIGNALS = tuple(s for s in (signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", None))
                      if s is not None)
 
@@ -41,12 +44,16 @@ class StopFlag:
     in_process: bool = False
     signum: int | None = None
     hard: bool = False
+    t_signal: float | None = None
 
     def handler(self, signum, _frame):
         if self.signum is None and signum == signal.SIGINT:
             self.signum = signum
-            print("\ninterrupted: no new subjects; waiting for those running (Ctrl-C again to "
-                  "stop them)", file=sys.stderr, flush=True)
+            self.t_signal = time.monotonic()
+            print(f"\ninterrupted: no new subjects; waiting up to {GRACE_S:g} s for those "
+                  "running (Ctrl-C again to stop them now)", file=sys.stderr, flush=True)
+            if self.in_process and hasattr(signal, "setitimer"):   # no loop polls the clock:
+                signal.setitimer(signal.ITIMER_REAL, GRACE_S)      # SIGALRM ends the subject
             return
         self.signum = self.signum or signum
         self.hard = True
@@ -57,10 +64,15 @@ class StopFlag:
 def _install(flag: StopFlag):
     if threading.current_thread() is not threading.main_thread():
         return {}
-    return {s: signal.signal(s, flag.handler) for s in STOP_SIGNALS}
+    saved = {s: signal.signal(s, flag.handler) for s in STOP_SIGNALS}
+    if flag.in_process and hasattr(signal, "SIGALRM"):
+        saved[signal.SIGALRM] = signal.signal(signal.SIGALRM, flag.handler)   # grace over
+    return saved
 
 
 def _restore(saved):
+    if signal.SIGALRM in saved and hasattr(signal, "setitimer"):
+        signal.setitimer(signal.ITIMER_REAL, 0)
     for s, h in saved.items():
         signal.signal(s, h)
 
@@ -96,6 +108,8 @@ def run_tasks(items, submit, capacity: int, on_done, on_stopped, kill=None,
             done = [f for f in running if f.done()]
             for f in done:
                 on_done(running.pop(f), f)
+            if flag.t_signal is not None and time.monotonic() - flag.t_signal > GRACE_S:
+                flag.hard = True              # the grace period is over: stop them
             if flag.hard or (flag.signum is not None and not running):
                 break
             if not done:
