@@ -134,3 +134,28 @@ def test_seat_study_refuses_edited_params(tmp_path, doc, capsys, edit):
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and str(p) in err[0], err
     assert not (tmp_path / "o").exists()
+
+
+def test_identified_subject_typed_view(identified):
+    """IdentifiedSubject.muscles is the typed view of params.json: each value equals the
+    document's own number (read here independently with json), the a(theta) polynomial
+    reproduces the document's poly_at_knee_deg values (numpy.polyval)."""
+    import numpy as np
+
+    from fesmsk.studies.specs import IdentifiedSubject, SubjectSpec
+    ident = IdentifiedSubject.from_file(identified[1])
+    raw = json.loads(identified[1].read_text())
+    assert ident.subject_id == "S001" and ident.quality == raw["quality"]["status"]
+    assert set(ident.muscles) == set(raw["muscles"])
+    for g, m in ident.muscles.items():
+        r = raw["muscles"][g]
+        assert m.tau1_s == r["parameters"]["tau1_s"]["estimate"]
+        assert m.km == r["parameters"]["km"]["estimate"]
+        assert m.ci95["tau2_s"] == tuple(r["parameters"]["tau2_s"]["ci95"])
+        assert m.channel == g
+        knee = np.radians(m.a_theta_knee_deg)
+        fitted = np.polyval(m.a_theta_poly_N_per_s[::-1], knee)
+        assert fitted == pytest.approx(r["a_theta"]["poly_at_knee_deg_N_per_s"], rel=1e-9)
+    spec = SubjectSpec(identified=ident)           # and it travels in a spec
+    from fesmsk.io.specs import decode_dataclass, encode
+    assert decode_dataclass(SubjectSpec, json.loads(json.dumps(encode(spec))), "s") == spec

@@ -32,10 +32,11 @@ from typing import Any, Literal
 from fesmsk.errors import InputError, check_range
 from fesmsk.io.specs import spec_type
 
-__all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "CycleSpec", "ControllerSpec", "ReferenceSpec",
-           "CyclingRun", "PredictiveStudy", "RowingSpec", "RowingControllerSpec", "RowingRun",
-           "StrokeStudy", "TuningStudy", "SeatStudy", "DesignStudy", "IdentificationJob", "ModelBuild",
-           "CONTROLLER_LAWS", "ROWING_LAWS", "DISTURBANCE_KINDS"]
+__all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "IdentifiedMuscle",
+           "CycleSpec", "ControllerSpec", "ReferenceSpec", "CyclingRun", "PredictiveStudy",
+           "RowingSpec", "RowingControllerSpec", "RowingRun", "StrokeStudy", "TuningStudy",
+           "SeatStudy", "DesignStudy", "IdentificationJob", "ModelBuild", "CONTROLLER_LAWS",
+           "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
 #: keys of a tuned controller mapping (a ``fesmsk tune`` best.yaml, a preset's entries)
@@ -122,6 +123,32 @@ def _opt_range(name, value, lo, hi, unit=""):
 
 
 @dataclass(frozen=True)
+class IdentifiedMuscle:
+    """The identified parameters of one muscle group, typed (a view of params.json): Ding
+    2007 τ1, τ2, K_m (step 1), the electromechanical delay and the session drift (0 when not
+    identified), a(θ) as the step-2 polynomial of knee flexion in rad (ascending powers,
+    N/s) on ``knee_range_deg``, its estimates at the tested angles, the fixed torque-map moment
+    arm, and the 95 % intervals of τ1, τ2, K_m (None where not written)."""
+
+    group: str
+    channel: str
+    tau1_s: float
+    tau2_s: float
+    km: float
+    delay_s: float
+    drift_per_s: float
+    a_theta_poly_N_per_s: tuple[float, ...]
+    a_theta_knee_deg: tuple[float, ...]
+    a_theta_estimate_N_per_s: tuple[float, ...]
+    knee_moment_arm_m: float
+    ci95: dict[str, tuple[float, float]]
+
+    @property
+    def knee_range_deg(self) -> tuple[float, float]:
+        return (min(self.a_theta_knee_deg), max(self.a_theta_knee_deg))
+
+
+@dataclass(frozen=True)
 class IdentifiedSubject:
     """An identification result (``params.json`` of ``fesmsk identify``), embedded.
 
@@ -150,6 +177,35 @@ class IdentifiedSubject:
     @property
     def subject_id(self) -> str:
         return str(self.document.get("subject_id", ""))
+
+    @property
+    def quality(self) -> str:
+        return str((self.document.get("quality") or {}).get("status", "unchecked"))
+
+    @property
+    def muscles(self) -> dict[str, IdentifiedMuscle]:
+        """{group: :class:`IdentifiedMuscle`} (the document was checked on construction)."""
+        from fesmsk.muscles.channels import identified_channel  # noqa: PLC0415
+        out = {}
+        for g, rec in self.document["muscles"].items():
+            par = rec["parameters"]
+            at = rec["a_theta"]
+
+            def est(name):
+                v = par.get(name)
+                return float(v["estimate"]) if isinstance(v, dict) and "estimate" in v else 0.0
+
+            ci = {n: tuple(map(float, par[n]["ci95"])) for n in ("tau1_s", "tau2_s", "km")
+                  if isinstance(par.get(n), dict) and "ci95" in par[n]}
+            out[g] = IdentifiedMuscle(
+                group=g, channel=identified_channel(g) or g, tau1_s=est("tau1_s"),
+                tau2_s=est("tau2_s"), km=est("km"), delay_s=est("delay_s"),
+                drift_per_s=est("drift_per_s"),
+                a_theta_poly_N_per_s=tuple(map(float, at["poly_N_per_s"])),
+                a_theta_knee_deg=tuple(map(float, at["knee_deg"])),
+                a_theta_estimate_N_per_s=tuple(map(float, at.get("estimate_N_per_s", ()))),
+                knee_moment_arm_m=float(rec["fixed"]["knee_moment_arm_m"]), ci95=ci)
+        return out
 
 
 @dataclass(frozen=True)
