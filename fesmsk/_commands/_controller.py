@@ -1,5 +1,6 @@
 """Command-line arguments of a closed-loop run (controller, reference, sensor, disturbances),
-shared by ``simulate`` and ``tune``; turns them into a :class:`fesmsk.control.ClosedLoop`.
+shared by ``simulate`` and ``tune`` (``_commands/_specs.py`` turns them into a
+:class:`~fesmsk.studies.specs.ControllerSpec`).
 
 Disturbances (Ramos 2017 sec. 4.3, ``--disturbance KIND[=VALUE]``, repeatable):
 ``noise[=5]`` uniform sensor noise ±VALUE° on angle and °/s on velocity; ``load[=3]`` extra
@@ -14,7 +15,7 @@ from __future__ import annotations
 from fesmsk._commands._args import number, input_path
 from fesmsk.errors import InputError
 
-__all__ = ["add_controller_args", "parse_disturbances", "program_from_args", "DISTURBANCES"]
+__all__ = ["add_controller_args", "parse_disturbances", "load_gains", "DISTURBANCES"]
 
 from fesmsk.studies.specs import DISTURBANCE_KINDS as DISTURBANCES  # noqa: E402
 
@@ -96,17 +97,6 @@ def parse_disturbances(items) -> dict:
     return check_disturbances(items, "--disturbance")
 
 
-def profile_from_args(args):
-    from fesmsk.control.profiles import reference_profile  # noqa: PLC0415
-    if args.reference_profile == "constant" and (args.cadence_rpm is None
-                                                 or args.duration_s is None):
-        raise InputError("--cadence-rpm/--duration-s", (args.cadence_rpm, args.duration_s),
-                         "both needed with --reference-profile constant")
-    prof = reference_profile(args.reference_profile, args.cadence_rpm, args.duration_s,
-                             args.ramp_s)
-    return prof
-
-
 def load_gains(path) -> dict:
     """The mapping of a ``fesmsk tune`` best.yaml (controller, gains, windows_deg, ...)."""
     from pathlib import Path  # noqa: PLC0415
@@ -126,20 +116,3 @@ def load_gains(path) -> dict:
                          f"best.yaml: {', '.join(TUNED_KEYS)})")
     check_tuned(tuned, f"--gains {path}")
     return tuned
-
-
-def program_from_args(args, plant, profile, disturbances: dict, tuned: dict | None = None):
-    """The :class:`~fesmsk.control.stimulation.ClosedLoop` of the flags on ``plant``;
-    ``tuned``: parameters overriding the flags (a best.yaml of ``fesmsk tune``; default: the
-    file of ``--gains``)."""
-    from fesmsk._commands._specs import controller_spec  # noqa: PLC0415
-    from fesmsk.studies.cycling_run import build_program  # noqa: PLC0415
-    return build_program(controller_spec(args, tuned), plant, profile, disturbances)
-
-
-def args_ts(args, kind: str) -> float:
-    """The controller sample time of the flags (0.1 s with Rothe's sensor or RST, else
-    0.02 s, unless --ts-s)."""
-    if args.ts_s is not None:
-        return float(args.ts_s)
-    return 0.1 if (args.sensor == "rothe" or kind == "rst") else 0.02

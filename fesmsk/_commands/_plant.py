@@ -50,10 +50,3 @@ def add_plant_args(parser, default_preset: str | None, preset_help: str,
     m.add_argument("--fes-strength", type=number(hi=1.0, above=0.0), default=None,
                    help="fraction of F_max recruited at the largest pulse (Hill muscles; "
                         "default 0.25, assumed)")
-
-
-def plant_from_args(args, muscles):
-    """(plant, summary dict) of the flags; ``muscles`` are the nominal Hill muscles."""
-    from fesmsk._commands._specs import cycle_spec, subject_spec  # noqa: PLC0415
-    from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
-    return build_cycle_plant(subject_spec(args), cycle_spec(args), muscles)

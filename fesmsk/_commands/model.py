@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 from fesmsk._commands._args import add_subject_args, input_path, number
 
 _BUILD_EPILOG = """examples:

@@ -6,7 +6,7 @@ import argparse
 
 from fesmsk._commands._args import number
 from fesmsk._commands._controller import add_controller_args
-from fesmsk._commands._plant import add_plant_args, plant_from_args
+from fesmsk._commands._plant import add_plant_args
 
 _EPILOG = """examples:
   fesmsk simulate --height-m 1.75 --mass-kg 70 --sex male --duration-s 10 \\
@@ -33,11 +33,6 @@ windows), left = right + 180 deg. Writes DIR/trajectory.csv, summary.json, motio
 (OpenSim coordinates, degrees), activations.sto and simulation.png (fuzzy: fuzzy_surface.png),
 as a unit (fesmsk.io.outset): a failed run leaves an earlier result there intact and marked
 stale (STALE.json)."""
-
-#: the muscles under Rothe 2001's three electrode channels (gait10dof18musc names)
-ROTHE_MUSCLES = tuple(f"{m}_{s}" for s in ("r", "l")
-                      for m in ("rect_fem", "vasti", "hamstrings", "bifemsh", "glut_max"))
-
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
@@ -73,9 +68,10 @@ def register(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def build_run(args, muscles=ROTHE_MUSCLES):
+def build_run(args, muscles=None):
     """(plant, subject summary, program, options, disturbances) of the flags (through the
-    :class:`~fesmsk.studies.specs.CyclingRun` they describe)."""
+    :class:`~fesmsk.studies.specs.CyclingRun` they describe; ``muscles`` None: its default,
+    the muscles under Rothe 2001's three electrode channels)."""
     from fesmsk._commands._specs import cycling_run
     return cycling_run(args, muscles=muscles).build()
 
@@ -96,11 +92,8 @@ def run(args) -> int:
 
 
 def _run_cycle(args) -> int:
-    import numpy as np
-
     from fesmsk._commands._specs import cycling_run
     from fesmsk.io.outset import OutputSet
-    from fesmsk.units import RPM_TO_RAD_S
 
     outs = OutputSet(args.out, "simulate").begin()   # checked and locked before the run
     res = cycling_run(args).run(progress=not args.no_progress)

@@ -757,7 +757,7 @@ class IdentificationJob:
     def run(self, out, progress: bool = False, workers: int | None = None,
             scheduler: str | None = None, tls: dict | None = None, force: bool = False):
         """Identify into folder ``out`` (the rows of summary.csv, with ``interrupted_by``)."""
-        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
+        from fesmsk.io.specs import SPEC_FILE  # noqa: PLC0415
         from fesmsk.ocp.identification.batch import run_batch  # noqa: PLC0415
         from pathlib import Path  # noqa: PLC0415
         rows = run_batch(list(self.data), out, workers=workers, scheduler=scheduler,
