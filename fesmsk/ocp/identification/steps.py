@@ -40,6 +40,7 @@ import numpy as np
 
 from fesmsk.errors import InputError
 from fesmsk.muscles.activation import ding2007 as d7
+from fesmsk.ocp.identification import kernel
 from fesmsk.ocp.identification import transcription as tr
 from fesmsk.ocp.identification.anderson import (baseline, fit_anderson, fit_isokinetic,
                                                 identified_a, peak_force_per_a)
@@ -72,6 +73,9 @@ class IdentificationConfig:
     drift: bool = True
     #: drop samples beyond :data:`.robust.OUTLIER_Z` robust σ from every fit
     reject_outliers: bool = True
+    #: C code generation of the fit's step functions (:mod:`fesmsk.codegen`: off, on, cached,
+    #: auto); the compiled library is cached on disk, compiled once per machine (a few s)
+    codegen: str = "auto"
 
 
 #: bounds of the delay and drift parameters (a delay beyond 100 ms or a drift of more than
@@ -157,7 +161,8 @@ def _grids(meta, trials, base, delay_s=0.0, keep=None, maps=None):
 
 def _a_guess(grid, base, cfg):
     """Force scale a reproducing the peak measured torque with the nominal τ1, τ2, K_m."""
-    _, F1 = tr.simulate_grid(grid, base.tau1_s, base.tau2_s, base.km, 1.0, cfg.n_sub, base.tauc_s)
+    F1 = kernel.predict_numeric(grid, base.tau1_s, base.tau2_s, base.km, 1.0, 0.0, cfg.n_sub,
+                                base.tauc_s, gain_m=1.0)
     dy = grid.y - baseline(grid)
     peak = float(np.max(np.abs(dy)))
     return max(peak / (abs(grid.gain_m) * max(float(np.max(F1)), 1e-9)), 10.0)
@@ -199,8 +204,8 @@ def _fit_contractions(grids, core_specs, base, cfg: IdentificationConfig, label:
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
                      "ipopt.warm_start_bound_push": 1e-9,
                      "ipopt.warm_start_mult_bound_push": 1e-9})
-    prob = tr.build_problem(grids, specs, param_of, cfg.n_sub, base.tauc_s,
-                            f_scale=max(float(np.median(a0)) * 0.05, 1.0), ipopt_options=opts)
+    prob = kernel.build_problem(grids, specs, param_of, cfg.n_sub, base.tauc_s,
+                                ipopt_options=opts, codegen=cfg.codegen)
     return solve(prob, np.concatenate([g.y for g in grids]), cfg.level, label, warm=warm)
 
 
@@ -246,9 +251,9 @@ def fit_polynomial(knee_rad, a, cov_a, degree):
 
 
 def predict(grid, tau1, tau2, km, a, offset, cfg):
-    """Predicted torque at the grid's samples (the grid's delay)."""
-    _, F = tr.simulate_grid(grid, tau1, tau2, km, a, cfg.n_sub, cfg.base.tauc_s)
-    return grid.gain_m * F + offset
+    """Predicted torque at the grid's samples (the grid's delay; :mod:`.kernel`, the model
+    the fits use)."""
+    return kernel.predict_numeric(grid, tau1, tau2, km, a, offset, cfg.n_sub, cfg.base.tauc_s)
 
 
 def _refined(meta, trials, fit_once, groups, cfg, delay0, fit_delay, a_names, ds):
