@@ -73,19 +73,20 @@ def layout(grid: "tr.ContractionGrid", n_sub: int = tr.N_SUB_DEFAULT) -> Layout:
     times, kind, ref = times[order], kind[order], ref[order]
     # start node: F = 0 at the earliest time (before the first pulse there is no force)
     t_start = min(float(times[0]), float(anchors_t[0]))
-    nt, nk, nr = [t_start], [2], [-1]          # kind 2: the start node
-    for t, k, r in zip(times, kind, ref):
-        gap = t - nt[-1]
-        n_extra = int(math.ceil(gap / tr.REFERENCE_PERIOD_S - 1e-9)) - 1
-        t_prev = nt[-1]
-        for i in range(1, n_extra + 1):       # split long steps (fixed nodes)
-            nt.append(t_prev + gap * i / (n_extra + 1))
-            nk.append(3)
-            nr.append(-1)
-        nt.append(float(t))
-        nk.append(int(k))
-        nr.append(int(r))
-    nt, nk, nr = np.array(nt), np.array(nk), np.array(nr)
+    nodes = np.concatenate([[t_start], times])
+    kinds = np.concatenate([[2], kind])        # kind 2: the start node
+    refs = np.concatenate([[-1], ref])
+    # split steps longer than the reference period by equally spaced fixed nodes (kind 3)
+    gaps = np.diff(nodes)
+    n_extra = np.maximum(np.ceil(gaps / tr.REFERENCE_PERIOD_S - 1e-9).astype(int) - 1, 0)
+    gi = np.repeat(np.arange(gaps.size), n_extra)
+    k = np.arange(gi.size) - np.repeat(np.cumsum(n_extra) - n_extra, n_extra) + 1
+    t_extra = nodes[gi] + gaps[gi] * k / (n_extra[gi] + 1)
+    order = np.lexsort((np.concatenate([np.zeros(nodes.size, int), k]),
+                        np.concatenate([np.arange(nodes.size), gi])))
+    nt = np.concatenate([nodes, t_extra])[order]
+    nk = np.concatenate([kinds, np.full(gi.size, 3)])[order]
+    nr = np.concatenate([refs, np.full(gi.size, -1)])[order]
     # anchor of each node: the last anchor at or before it (-1: none, before the first pulse)
     anc = np.searchsorted(anchors_t, nt, side="right") - 1
     is_anchor = nk == 0
@@ -211,7 +212,7 @@ def folds(n_steps: int, n_sub: int, tauc_s: float, mode: str = "off") -> dict:
 
 def predict_numeric(grid: "tr.ContractionGrid", tau1, tau2, km, a, offset=0.0,
                     n_sub: int = tr.N_SUB_DEFAULT, tauc_s: float = 0.011,
-                    gain_m: float | None = None) -> np.ndarray:
+                    gain_m: float | None = None, codegen: str | None = "off") -> np.ndarray:
     """Torque at ``grid``'s samples (gain · F + offset) for numeric parameters (``gain_m``:
     default the grid's; 1 gives the force)."""
     lay = layout(grid, n_sub)
@@ -219,8 +220,8 @@ def predict_numeric(grid: "tr.ContractionGrid", tau1, tau2, km, a, offset=0.0,
     D = pad(lay, n)
     D[8, :] = 0.0                     # y = 0: the residual is the prediction
     g = grid.gain_m if gain_m is None else gain_m
-    r = np.asarray(folds(n, int(n_sub), float(tauc_s))["r"]([tau1, tau2, km, a, offset, 0.0],
-                                                            D, g)).ravel()
+    f = folds(n, int(n_sub), float(tauc_s), codegen_mode(codegen))["r"]
+    r = np.asarray(f([tau1, tau2, km, a, offset, 0.0], D, g)).ravel()
     return r[lay.sample_steps]
 
 
@@ -256,6 +257,7 @@ class ResidualModel:
                         [lays[j].sample_steps for j in js]) for n, js in groups.items()]
         self.n_samples = int(sum(g.y.size for g in grids))
         self._last = None
+        self._last_h = None
 
     def _params(self, theta):
         P, JP = self._P(np.asarray(theta, float))
@@ -294,19 +296,29 @@ class ResidualModel:
         return self.residuals_jacobian(theta)[1]
 
     def hessian(self, theta) -> np.ndarray:
-        """Exact ∇²_θ ‖r‖²: Σ_j JP_jᵀ ∇²_p‖r_j‖² JP_j + the curvature of θ -> p."""
-        theta = np.asarray(theta, float)
+        """Exact ∇²_θ ‖r‖²: Σ_j JP_jᵀ ∇²_p‖r_j‖² JP_j + the curvature of θ -> p (the residuals
+        and Jacobian of the same evaluation are cached for :meth:`residuals_jacobian`)."""
+        theta = np.array(theta, float)
+        if self._last_h is not None and np.array_equal(self._last_h[0], theta):
+            return self._last_h[1]
         P, JP = self._params(theta)
         H = np.zeros((self.npar, self.npar))
         lam = np.zeros((6, self.nC))
-        for n, js, D, gain, _ss in self.groups:
+        rs, Js = [None] * self.nC, [None] * self.nC
+        for n, js, D, gain, ss in self.groups:
             f = folds(n, self.n_sub, self.tauc_s, self.mode)["H"].map(len(js))
             r_all, J_all, H_all = (np.asarray(v) for v in f(P[:, js], D, gain))
             for q, j in enumerate(js):
                 JPj = JP[6 * j: 6 * j + 6]
+                Jq = J_all[:, 6 * q: 6 * q + 6]
                 H += JPj.T @ H_all[:, 6 * q: 6 * q + 6] @ JPj
-                lam[:, j] = 2.0 * J_all[:, 6 * q: 6 * q + 6].T @ r_all[:, q]
-        return H + np.asarray(self._P_curv(theta, lam))
+                lam[:, j] = 2.0 * Jq.T @ r_all[:, q]
+                rs[j] = r_all[ss[q], q]
+                Js[j] = Jq[ss[q]] @ JPj
+        H = H + np.asarray(self._P_curv(theta, lam))
+        self._last = (theta, np.concatenate(rs), np.vstack(Js))
+        self._last_h = (theta, H)
+        return H
 
 
 class _Callback(ca.Callback):
@@ -350,7 +362,7 @@ class _Callback(ca.Callback):
 
 def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
                   tauc_s: float = 0.011, ipopt_options=None,
-                  codegen: str | None = "off") -> "tr.Problem":
+                  codegen: str | None = "off", hessian: str = "exact") -> "tr.Problem":
     """The identification NLP of ``grids`` over the parameters only (single shooting).
 
     Same contract as :func:`.transcription.build_problem` (``param_of(j, theta)`` gives
@@ -375,10 +387,15 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
         return [w * float(r @ r)]
 
     def grad_of(z, _p):
+        if hessian == "exact":   # one second-order fold per iterate serves grad and Hessian
+            model.hessian(z.ravel() * scale)
         r, J = model.residuals_jacobian(z.ravel() * scale)
         return [w * float(r @ r), 2.0 * w * (J * scale).T @ r]
 
     def hess_of(z, _p, lam_f, _lg):
+        if hessian == "exact":
+            H = model.hessian(z.ravel() * scale) * np.outer(scale, scale)
+            return [np.triu(lam_f.item() * w * H)]
         _, J = model.residuals_jacobian(z.ravel() * scale)
         Jz = J * scale
         return [np.triu(lam_f.item() * 2.0 * w * (Jz.T @ Jz))]

@@ -55,14 +55,16 @@ def response_over_noise(trial, sigma0: float) -> float:
 
 
 def refine(make_grids, fit_once, predict_all, delay0: float, fit_delay: bool,
-           reject: bool = True):
+           reject: bool = True, warm0: dict | None = None, keep0=None):
     """Solve, re-grid at the estimated delay, reject outliers; repeat to a fixed point.
 
     ``make_grids(delay, keep)`` -> grids (``keep``: per-trial boolean masks or None);
     ``fit_once(grids, warm)`` -> Fit; ``predict_all(fit, delay)`` -> per-trial residuals of
-    every sample at the fitted parameters. Returns (fit, grids, keep, rounds).
+    every sample at the fitted parameters. ``warm0`` / ``keep0``: a start for the first
+    round (the solution and inlier masks of a related fit; the loop still runs to its own
+    fixed point). Returns (fit, grids, keep, rounds).
     """
-    delay, keep, warm = float(delay0), None, None
+    delay, keep, warm = float(delay0), keep0, warm0
     full0 = make_grids(delay, None)
     for rounds in range(1, MAX_ROUNDS + 1):
         grids = make_grids(delay, keep)

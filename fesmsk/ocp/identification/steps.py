@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fesmsk.errors import InputError
+from fesmsk.errors import InputError, SolverError
 from fesmsk.muscles.activation import ding2007 as d7
 from fesmsk.ocp.identification import kernel
 from fesmsk.ocp.identification import transcription as tr
@@ -76,7 +76,14 @@ class IdentificationConfig:
     #: C code generation of the fit's step functions (:mod:`fesmsk.codegen`: off, on, cached,
     #: auto); the compiled library is cached on disk, compiled once per machine (a few s)
     codegen: str = "auto"
+    #: IPOPT's Hessian: "auto" (Gauss–Newton, the exact one when GN does not converge within
+    #: :data:`GAUSS_NEWTON_MAX_ITER` iterations), "gauss-newton" or "exact"
+    hessian: str = "auto"
 
+
+#: iterations a Gauss–Newton solve gets before the exact Hessian takes over (S001 and the
+#: independent generator's subjects converge in 2–25 when GN works)
+GAUSS_NEWTON_MAX_ITER = 40
 
 #: bounds of the delay and drift parameters (a delay beyond 100 ms or a drift of more than
 #: 50 %/100 s is not a muscle; the quality gates' plausible ranges are narrower)
@@ -162,7 +169,7 @@ def _grids(meta, trials, base, delay_s=0.0, keep=None, maps=None):
 def _a_guess(grid, base, cfg):
     """Force scale a reproducing the peak measured torque with the nominal τ1, τ2, K_m."""
     F1 = kernel.predict_numeric(grid, base.tau1_s, base.tau2_s, base.km, 1.0, 0.0, cfg.n_sub,
-                                base.tauc_s, gain_m=1.0)
+                                base.tauc_s, gain_m=1.0, codegen=cfg.codegen)
     dy = grid.y - baseline(grid)
     peak = float(np.max(np.abs(dy)))
     return max(peak / (abs(grid.gain_m) * max(float(np.max(F1)), 1e-9)), 10.0)
@@ -204,9 +211,23 @@ def _fit_contractions(grids, core_specs, base, cfg: IdentificationConfig, label:
         opts.update({"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
                      "ipopt.warm_start_bound_push": 1e-9,
                      "ipopt.warm_start_mult_bound_push": 1e-9})
-    prob = kernel.build_problem(grids, specs, param_of, cfg.n_sub, base.tauc_s,
-                                ipopt_options=opts, codegen=cfg.codegen)
-    return solve(prob, np.concatenate([g.y for g in grids]), cfg.level, label, warm=warm)
+    y = np.concatenate([g.y for g in grids])
+
+    def attempt(hessian, max_iter):
+        prob = kernel.build_problem(grids, specs, param_of, cfg.n_sub, base.tauc_s,
+                                    ipopt_options={**opts, "ipopt.max_iter": max_iter},
+                                    codegen=cfg.codegen, hessian=hessian)
+        return solve(prob, y, cfg.level, label, warm=warm)
+
+    if cfg.hessian != "auto":
+        return attempt(cfg.hessian, cfg.max_iter)
+    try:   # Gauss-Newton first: a quarter of the exact Hessian's cost per iteration
+        return attempt("gauss-newton", min(cfg.max_iter, GAUSS_NEWTON_MAX_ITER))
+    except SolverError:
+        # GN stalls where the residuals' curvature matters (tiny steps along a weakly
+        # identified direction, e.g. 2 of the 8 independent-generator subjects): the exact
+        # Hessian (second-order sensitivities) with IPOPT's inertia correction converges
+        return attempt("exact", cfg.max_iter)
 
 
 def step1(grids, cfg: IdentificationConfig, groups=None, *, delay: bool = False,
@@ -253,14 +274,22 @@ def fit_polynomial(knee_rad, a, cov_a, degree):
 def predict(grid, tau1, tau2, km, a, offset, cfg):
     """Predicted torque at the grid's samples (the grid's delay; :mod:`.kernel`, the model
     the fits use)."""
-    return kernel.predict_numeric(grid, tau1, tau2, km, a, offset, cfg.n_sub, cfg.base.tauc_s)
+    return kernel.predict_numeric(grid, tau1, tau2, km, a, offset, cfg.n_sub, cfg.base.tauc_s,
+                                  codegen=cfg.codegen)
 
 
-def _refined(meta, trials, fit_once, groups, cfg, delay0, fit_delay, a_names, ds):
+def _refined(meta, trials, fit_once, groups, cfg, delay0, fit_delay, a_names, ds,
+             warm0=None, keep0=None):
     """:func:`.robust.refine` of one step over ``trials`` (see there)."""
     maps = _maps(meta, trials)
 
+    full: dict = {}                          # the all-sample grids per delay (reused)
+
     def make(d, keep):
+        if keep is None:
+            if d not in full:
+                full[d] = _grids(meta, trials, cfg.base, d, None, maps)
+            return full[d]
         return _grids(meta, trials, cfg.base, d, keep, maps)
 
     def residuals(fit, d):
@@ -273,7 +302,8 @@ def _refined(meta, trials, fit_once, groups, cfg, delay0, fit_delay, a_names, ds
             out.append(p - g.y)
         return out
 
-    return refine(make, fit_once, residuals, delay0, fit_delay, cfg.reject_outliers)
+    return refine(make, fit_once, residuals, delay0, fit_delay, cfg.reject_outliers, warm0,
+                  keep0)
 
 
 def _session_offsets(trials, t0):
@@ -357,11 +387,12 @@ def identify_muscle(data, muscle: str, cfg: IdentificationConfig = Identificatio
     ds1, ds2 = _session_offsets(c1, session0), _session_offsets(s2, session0)
     a1 = [f"a_{c1[groups.index(k)].trial_id}" for k in range(max(groups) + 1)]
 
-    def fit_step1(with_delay: bool):
+    def fit_step1(with_delay: bool, warm0=None, keep0=None):
         return _refined(
             data.meta, c1, lambda g, w: step1(g, cfg, groups, delay=with_delay,
                                               drift=fit_drift, ds=ds1, warm=w),
-            groups, cfg, cfg.delay_guess_s if with_delay else 0.0, with_delay, a1, ds1)
+            groups, cfg, cfg.delay_guess_s if with_delay else 0.0, with_delay, a1, ds1,
+            warm0, keep0)
 
     fit1, g1, keep1, r1 = fit_step1(cfg.delay)
     delay_note = "" if cfg.delay else "off (configuration)"
@@ -372,7 +403,11 @@ def identify_muscle(data, muscle: str, cfg: IdentificationConfig = Identificatio
         e = fit1["delay_s"]
         delay_note = (f"not significant: estimate {1e3 * e.value:.2g} ms with a 95 % CI "
                       f"reaching 0; fixed at 0 (Coelho 2025 model)")
-        fit1, g1, keep1, r1 = fit_step1(False)
+        # warm start from the delay fit (same decision vector, the delay now fixed at 0)
+        w = {k: np.array(v, float) for k, v in fit1.solution.items()}
+        i_d = CORE.index("delay_s")               # decision vector: CORE first (step1)
+        w["x"][i_d], w["lam_x"][i_d] = 0.0, 0.0
+        fit1, g1, keep1, r1 = fit_step1(False, w, keep1)
     tt["step1"] = time.perf_counter() - t0
     core = {n: fit1.value_of(n) for n in CORE}
     fit2, g2, keep2, r2 = _refined(
