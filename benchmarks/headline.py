@@ -13,9 +13,8 @@ then ``HEADLINE summary <k> of <n> met, total <s> s``. Exit code 0 when every ca
 missed target is a finding, not an error); 1 if a case crashed (its line then reads
 ``FAILED <error>``, and the other cases still run). Targets and their sources:
 
-- identification_one_subject < 10 s, max(wall, CPU) on one core, example subject S001
-  (benchmarks/identification.py docstring, issue 5; docs/identification.md §7 only reports
-  6.5-8.6 s per subject and states no target).
+- identification_one_subject <= 2 s, max(wall, CPU) on one core, example subject S001
+  (issue 21; benchmarks/identification.py docstring; docs/identification.md §4 "Speed").
 - c25_3s <= 5 s build + solve, Solve_Succeeded (docs/predictive.md, "Targets").
 - periodic_rev <= 1 s build + solve (docs/predictive.md, "Targets").
 - moco_crank_muscle_driven <= 5 s compile + build + solve (docs/predictive.md, Moco section).
@@ -56,7 +55,7 @@ def succeeded(status):
     return status == "Solve_Succeeded"
 
 
-@case("identification_one_subject", 10.0)   # benchmarks/identification.py: "under 10 s"
+@case("identification_one_subject", 2.0)    # issue 21: "≤ 2 s per subject on one core"
 def identification():
     from fesmsk._paths import models_dir
     from fesmsk.io.isometric import load_subject

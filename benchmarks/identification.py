@@ -5,7 +5,7 @@ Prints the wall time of one example subject (models/example_data/S001: quadricep
 hamstrings, steps 1 + 2 + a(θ) + Anderson + held-out check, in this process, one core), then
 the throughput of an N-subject synthetic batch on the local process pool with 1 and with 2
 workers (same tasks, plots off) and their ratio (the baseline is the 1-worker run of the same
-invocation). Target (issue 5): one subject under 10 s on one core.
+invocation). Target (issue 21): one subject in at most 2 s on one core (issue 5's was 10 s).
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ def main() -> int:
     n_trials = sum(len(r.grids1) + len(r.grids2) for r in res.values())
     print(f"one subject (S001, {len(res)} muscles, {n_trials} fitted contractions, steps 1+2): "
           f"{t_one:.2f} s wall, {c_one:.2f} s CPU (one core)  "
-          f"[target < 10 s: {'met' if max(t_one, c_one) < 10 else 'NOT met'}]")
+          f"[target <= 2 s: {'met' if max(t_one, c_one) <= 2 else 'NOT met'}]")
     print(f"  load average during the run: {os.getloadavg()[0]:.2f} on {os.cpu_count()} cores")
     for m, r in res.items():
         print(f"  {m}: step1 {r.timings_s['step1']:.2f} s, step2 {r.timings_s['step2']:.2f} s, "
