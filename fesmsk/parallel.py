@@ -69,6 +69,32 @@ class TaskRunner:
         self._pool = self._client = None
         return False
 
+    def submit(self, fn, *args):
+        """One task as a future (``.result()``, ``.done()``): on the pool, the cluster, or run
+        now in this process (workers = 0; its exception is kept in the future)."""
+        if self._client is not None:
+            return self._client.submit(fn, *args, pure=False)
+        if self._pool is not None:
+            return self._pool.submit(fn, *args)
+        from concurrent.futures import Future  # noqa: PLC0415
+        f = Future()
+        try:
+            f.set_result(fn(*args))
+        except Exception as exc:  # noqa: BLE001 - delivered by .result(), as on a pool
+            f.set_exception(exc)
+        return f
+
+    def wait_any(self, futures) -> tuple[set, set]:
+        """(done, not done) once at least one of ``futures`` has finished."""
+        futures = list(futures)
+        if self._client is not None:
+            from distributed import wait  # noqa: PLC0415
+            r = wait(futures, return_when="FIRST_COMPLETED")
+        else:
+            from concurrent.futures import FIRST_COMPLETED, wait  # noqa: PLC0415
+            r = wait(futures, return_when=FIRST_COMPLETED)
+        return set(r.done), set(r.not_done)
+
     def map(self, fn, arg_tuples, on_done=None) -> list:
         """[fn(*a) for a in arg_tuples], in order; ``on_done()`` after each finished task."""
         tasks = list(arg_tuples)

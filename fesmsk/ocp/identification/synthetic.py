@@ -88,17 +88,24 @@ def anderson_truth(p: d7.Ding2007Params, a_max, theta0, dtheta, r_m):
 def make_subject(rng: np.random.Generator, subject_id: str, noise_Nm: float = 0.05,
                  knee_deg=None, contractions: int | None = None, muscles=None,
                  pulse_width_series: bool = True, iso_rng: np.random.Generator | None = None,
-                 freq_rng: np.random.Generator | None = None, frequency=None):
+                 freq_rng: np.random.Generator | None = None, frequency=None,
+                 height_m: float | None = None, mass_kg: float | None = None,
+                 sex: str | None = None):
     """(SubjectMeta, trials, truth dict) of one virtual subject drawn from ``rng``.
 
     ``knee_deg``, ``contractions``, ``muscles`` and ``pulse_width_series`` shrink the
     protocol (small test subjects); the defaults are the full Coelho 2025 protocol.
     ``iso_rng`` (a separate stream, so the isometric data do not depend on it) adds the
-    quadriceps isokinetic trials of :func:`isokinetic_trials`.
+    quadriceps isokinetic trials of :func:`isokinetic_trials`. ``height_m``, ``mass_kg``,
+    ``sex``: the subject's (a population model's draw); the defaults draw H ~ U(1.60, 1.90) m,
+    BMI ~ U(20, 27) and the sex 50/50 (drawn in any case, so the rest of the stream is the same).
     """
     H = float(rng.uniform(1.60, 1.90))
     mass = float(rng.uniform(20.0, 27.0) * H * H)
-    sex = str(rng.choice(["male", "female"]))
+    sex_drawn = str(rng.choice(["male", "female"]))
+    H = H if height_m is None else float(height_m)
+    mass = mass if mass_kg is None else float(mass_kg)
+    sex = sex_drawn if sex is None else str(sex)
     thigh, leg = 0.245 * H, 0.285 * H
     seat_y, trunk = float(rng.uniform(0.0, 0.15)), float(rng.uniform(1.1, 1.3))
     seat_x = _seat_for_midrange(thigh, leg, seat_y, trunk)

@@ -1,0 +1,101 @@
+"""The population campaign (fesmsk.studies.population, pipelines/population/run.py).
+
+References: the synthetic truth written by the generator (``ding2007.simulate``, an
+independent integrator) for the identified parameters; the stated population model's own
+mean and SD (a 2.5 SD clip moves a normal's SD by 3.7 %, its mean not at all) for the draws;
+file modification times for "a rerun redoes nothing finished".
+"""
+
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fesmsk.studies.population import PopulationModel, run_population
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_population_model_draws_match_the_stated_distribution():
+    pm = PopulationModel()
+    rng = np.random.default_rng(0)
+    d = [pm.draw(rng) for _ in range(20000)]
+    fem = np.array([x["sex"] == "female" for x in d])
+    h = np.array([x["height_m"] for x in d])
+    bmi = np.array([x["mass_kg"] / x["height_m"] ** 2 for x in d])
+    assert fem.mean() == pytest.approx(0.5, abs=0.015)          # binomial 3.5 sigma
+    for sex, (mu, sd) in (("female", pm.height_female_m), ("male", pm.height_male_m)):
+        hs = h[fem == (sex == "female")]
+        assert hs.mean() == pytest.approx(mu, abs=0.003)
+        # a normal clipped at +-2.5 SD has SD 0.963 sd (truncation to the bounds' mass)
+        assert hs.std() == pytest.approx(0.963 * sd, rel=0.04)
+    assert bmi.min() >= 18.5 - 0.1 and bmi.max() <= 35.0 + 0.1
+    assert np.median(bmi) == pytest.approx(24.5, abs=0.2)
+
+
+def _rows(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def test_campaign_on_a_pool_resumes_and_keeps_failures(tmp_path):
+    out = tmp_path / "pop"
+    rows = run_population(3, out, workers=2, stages=("synth", "identify"), progress=False)
+    assert [r["status"] for r in rows["identify"]] == ["ok"] * 3
+    for r in rows["identify"]:
+        # identified against the generator's truth (independent integrator)
+        for m in ("quadriceps", "hamstrings"):
+            assert abs(r[f"{m}_tau1_s_error_rel"]) < 0.05
+            assert abs(r[f"{m}_km_error_rel"]) < 0.10
+        assert r["quality"] == "ok"
+    t = _rows(out / "tables" / "identify.csv")
+    assert [r["subject"] for r in t] == ["P00001", "P00002", "P00003"]
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["stages"]["identify"]["counts"] == {"ok": 3}
+    assert summ["identification_error"]["quadriceps_km"]["n"] == 3
+    for png in ("identification_errors.png", "quality_status.png"):
+        assert (out / png).stat().st_size > 5000
+    # resume: one subject's identification lost (as if killed), another's data corrupted
+    mtimes = {p: p.stat().st_mtime_ns for p in (out / "rows").rglob("*.json")}
+    (out / "rows" / "identify" / "P00002.json").unlink()
+    shutil.rmtree(out / "identify" / "P00002")
+    (out / "rows" / "identify" / "P00003.json").unlink()
+    torque = out / "data" / "P00003" / "torque.csv"
+    torque.write_text(torque.read_text().replace(",", ";", 50))
+    rows2 = run_population(3, out, workers=2, stages=("synth", "identify"), progress=False)
+    st = {r["subject"]: r for r in rows2["identify"]}
+    assert st["P00001"]["status"] == st["P00002"]["status"] == "ok"
+    assert st["P00003"]["status"] == "failed" and st["P00003"]["reason"]
+    for p, t0 in mtimes.items():       # nothing finished was redone
+        if p.name not in ("P00002.json", "P00003.json") or "synth" in p.parts:
+            assert p.stat().st_mtime_ns == t0, p
+    assert st["P00002"]["quadriceps_tau1_s"] == pytest.approx(
+        rows["identify"][1]["quadriceps_tau1_s"], rel=1e-12)        # same data, same fit
+
+
+def test_cli_runs_every_stage_for_one_subject(tmp_path):
+    out = tmp_path / "pop1"
+    env = {**os.environ, "FESMSK_CODEGEN": "off"}
+    r = subprocess.run([sys.executable, "pipelines/population/run.py", "--subjects", "1",
+                        "--workers", "0", "--out", str(out), "--no-progress"], cwd=ROOT,
+                       env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    seat = _rows(out / "tables" / "seat.csv")[0]
+    pat = _rows(out / "tables" / "pattern.csv")[0]
+    assert seat["status"] == pat["status"] == "ok"
+    # the seat optimum lies inside Jafari's bounds (l_cr 10-40 cm, l_x <= l_th + l_l - l_cr)
+    assert 0.10 <= float(seat["l_cr_m"]) <= 0.40
+    assert pat["ipopt_status"] == "Solve_Succeeded"
+    # a weak synthetic subject cannot hold 4.4 rad/s on the trainer; it must get close
+    assert 3.0 < float(pat["cadence_achieved_rad_s"]) < 4.6
+    for m in ("quadriceps_r", "hamstrings_r"):
+        assert 0.0 < float(pat[f"mean_pulse_width_us_{m}"]) <= 600.0
+    for png in ("seat_vs_height.png", "pulse_widths.png"):
+        assert (out / png).is_file()
+    assert (out / "pattern" / "P00001" / "summary.json").is_file()
