@@ -99,3 +99,49 @@ def test_cli_runs_every_stage_for_one_subject(tmp_path):
     for png in ("seat_vs_height.png", "pulse_widths.png"):
         assert (out / png).is_file()
     assert (out / "pattern" / "P00001" / "summary.json").is_file()
+
+
+def _free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_campaign_on_a_separate_scheduler_and_two_worker_processes(tmp_path):
+    """``dask scheduler`` and two ``dask worker`` processes on loopback (the multi-machine
+    deployment of docs/population.md on one host): the campaign gives the rows of an
+    in-process run."""
+    pytest.importorskip("distributed")
+    port = _free_port()
+    addr = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "FESMSK_CODEGEN": "off", "OMP_NUM_THREADS": "1"}
+    procs = [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                               "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for i in range(2):
+            procs.append(subprocess.Popen(
+                [sys.executable, "-m", "distributed.cli.dask_worker", addr, "--nthreads", "1",
+                 "--host", "127.0.0.1", "--no-dashboard", "--name", f"w{i}",
+                 "--local-directory", str(tmp_path / f"w{i}")],
+                env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        from distributed import Client
+        with Client(addr, timeout=60) as c:
+            c.wait_for_workers(2, timeout=60)
+        rows = run_population(1, tmp_path / "cluster", scheduler=addr,
+                              stages=("synth", "identify"), progress=False)
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                p.kill()
+    ref = run_population(1, tmp_path / "local", workers=0, stages=("synth", "identify"),
+                         progress=False)
+    for a, b in zip(rows["identify"], ref["identify"]):
+        assert a["status"] == b["status"] == "ok"
+        for k in ("quadriceps_tau1_s", "quadriceps_km", "hamstrings_tau2_s"):
+            assert a[k] == pytest.approx(b[k], rel=1e-9)     # same data, same fit anywhere
