@@ -44,7 +44,6 @@ only rows, never results.
 from __future__ import annotations
 
 import json
-import math
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -304,9 +303,10 @@ def run_population(n: int, out, workers: int | None = None, scheduler: str | Non
                     try:
                         row = f.result()
                     except Exception as exc:  # noqa: BLE001 - a lost worker, not the stage
-                        row = _finish(root, stage, sid, {
-                            "subject": sid, "stage": stage, "status": "failed",
-                            "reason": f"worker: {type(exc).__name__}: {exc}"})
+                        # not written to rows/: the task did not run to its end, so a rerun
+                        # does it again (a stage's own failure is final and written)
+                        row = {"subject": sid, "stage": stage, "status": "failed",
+                               "reason": f"worker: {type(exc).__name__}: {exc}"}
                     nxt = after(stage, sid, row)
                     if nxt is not None:
                         queue.insert(0, (nxt, sid))     # depth first: finish subjects
@@ -328,7 +328,3 @@ def _bars(order, n, enabled):
     return {s: tqdm(total=n, desc=f"{s:>8}", unit="subject", file=sys.stderr,
                     disable=not enabled, position=i, leave=True)
             for i, s in enumerate(order)}
-
-
-def finite(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
