@@ -56,8 +56,25 @@ def register(subparsers) -> None:
     for flag, dest, _default, text in ROWING_FLAGS:
         r.add_argument(flag, dest=dest, type=float, default=None,
                        help=f"{text} (default: RowingGeometry's)")
+    b.add_argument("--osim", action="store_true",
+                   help="also write subject.osim, the OpenSim 4 model (cycle; docs/opensim.md)")
     b.add_argument("--out", required=True, help="output folder")
     b.set_defaults(func=run_build)
+    x = sub.add_parser("export-osim", parents=[], help="the subject on the cycle as an "
+                       "OpenSim 4 model (subject.osim + the model build files)",
+                       description="`fesmsk model build --osim`: the same subject and "
+                                   "ergometer flags; writes DIR/subject.osim (bodies with "
+                                   "fesmsk's masses and inertias, hip and knee joints with "
+                                   "their ranges, the crank, the pedal closures as "
+                                   "PointConstraints; coordinate names = the .mot columns) "
+                                   "besides the model build files. Muscles are not exported "
+                                   "yet (docs/opensim.md).",
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    for action in b._actions:               # the build command's flags, shared
+        if action.dest in ("help", "osim"):
+            continue
+        x._add_action(action)
+    x.set_defaults(func=run_build, osim=True)
 
     v = subparsers.add_parser("view", help="meshcat view of a built model or of a simulate / "
                                            "optimise result (127.0.0.1 only)",
@@ -106,7 +123,8 @@ def model_build(args):
                           table=args.table, segment_lengths_m=lengths,
                           **({"name": args.name} if args.name else {}))
     geometry = _geometry(args)
-    return ModelBuild(subject=subject, **{args.ergometer: geometry})
+    return ModelBuild(subject=subject, osim=bool(getattr(args, "osim", False)),
+                      **{args.ergometer: geometry})
 
 
 def run_build(args) -> int:

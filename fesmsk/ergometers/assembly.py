@@ -245,9 +245,8 @@ def _pelvis_joint_on_universe(model_a, geom_a, body_model, body_visual, placemen
 def build_cycle_model(table, geometry: CycleGeometry, check: bool = True) -> AssembledModel:
     """Assemble ``table``'s body (SegmentTable, or URDF text/path) on a cycle ergometer."""
     g = geometry
-    body = _load_body(table)
+    body, contact = cycle_body(table, g.pedal_offset_m)
     limits = _joint_limits(body.model)
-    contact = _pedal_contact_frames(body.model, g.pedal_offset_m)
     ankle_ids = [body.model.getJointId(f"ankle_dorsiflexion_{s}") for s in SIDES]
     q_ref = pin.neutral(body.model)
     for jid in ankle_ids:
@@ -293,6 +292,14 @@ def build_cycle_model(table, geometry: CycleGeometry, check: bool = True) -> Ass
                           locked_joints={f"ankle_dorsiflexion_{s}": g.ankle_dorsiflexion_rad
                                          for s in SIDES},
                           reduced_coordinate="crank")
+
+
+def cycle_body(table, pedal_offset_m: float = 0.0):
+    """(body, contact frame prefix): ``table``'s body with its pedal contact frames, before
+    the ergometer locks its ankles (what :func:`build_cycle_model` starts from; the OpenSim
+    export keeps the feet as bodies on locked ankle coordinates)."""
+    body = _load_body(table)
+    return body, _pedal_contact_frames(body.model, pedal_offset_m)
 
 
 def _pedal_contact_frames(body_model, offset_m: float) -> str:

@@ -1,5 +1,6 @@
 """A :class:`~fesmsk.studies.specs.ModelBuild` run: the scaled segment table, the checked
-ergometer geometry, and the files (subject.urdf, model.json, stick.png, spec.json)."""
+ergometer geometry, and the files (subject.urdf, model.json, stick.png, spec.json, and with
+``osim`` subject.osim)."""
 
 from __future__ import annotations
 
@@ -34,8 +35,14 @@ class ModelResult:
                              crank_angles=(0.0, 0.5 * math.pi, math.pi, 1.5 * math.pi))
         else:
             png = plot_rowing(self.table, self.geometry, out / "stick.png")
+        extra = ()
+        if self.spec.osim:
+            from fesmsk.ergometers.assembly import build_cycle_model  # noqa: PLC0415
+            from fesmsk.io.osim_export import write_osim  # noqa: PLC0415
+            am = build_cycle_model(self.table, self.geometry)
+            extra = (write_osim(am, out / "subject.osim", name=f"fesmsk_{name}"),)
         write_spec(out / SPEC_FILE, self.spec)
-        self.paths = (urdf, out / "model.json", png)
+        self.paths = (urdf, out / "model.json", png, *extra)
         return out
 
 

@@ -776,15 +776,21 @@ from fesmsk.ergometers.rowing import RowingGeometry  # noqa: E402
 class ModelBuild:
     """A subject's scaled model on an ergometer (``fesmsk model build``): the URDF, the
     assembly description (model.json, read by ``fesmsk view``) and a stick figure, after the
-    geometry's feasibility check. Exactly one of ``cycle`` and ``rowing``."""
+    geometry's feasibility check, and with ``osim`` the OpenSim model (``fesmsk model
+    export-osim``). Exactly one of ``cycle`` and ``rowing``."""
 
     subject: SubjectSpec
     cycle: CycleGeometry | None = None
     rowing: RowingGeometry | None = None
+    #: also write subject.osim, the OpenSim 4 model (:mod:`fesmsk.io.osim_export`; cycle)
+    osim: bool = False
 
     def __post_init__(self):
         if (self.cycle is None) == (self.rowing is None):
             raise InputError("cycle/rowing", None, "exactly one ergometer geometry")
+        if self.osim and self.rowing is not None:
+            raise InputError("osim", True, "the OpenSim export covers the cycle ergometer; "
+                             "the rowing export is not written yet")
         if self.subject.identified is not None:
             raise InputError("subject.identified", "params.json", "model build takes "
                              "anthropometry (height, mass, sex, measured lengths)")

@@ -1,0 +1,260 @@
+"""An assembled fesmsk model (subject on the cycle ergometer) as an OpenSim 4 model (.osim).
+
+Written as OpenSim 4 XML by fesmsk itself: the ``opensim`` package of PyPI cannot be imported
+in a process that has imported ``casadi`` (its bundled CasADi for Moco clashes with CasADi
+3.8's symbols: an ImportError either way round), so fesmsk never imports it. The tests check
+the file with OpenSim 4.6 in a separate process (tests/osim_probe.py). The mapping is exact,
+body by body, from the Pinocchio model of :func:`fesmsk.ergometers.assembly.build_cycle_model`:
+
+* every moving Pinocchio body becomes an OpenSim ``Body``. Its frame is the Pinocchio joint
+  frame, and mass, centre of mass and the inertia about the centre of mass are in that frame.
+  The feet, which the ergometer locks (the ankle at ``ankle_dorsiflexion_rad``; fesmsk's
+  reduced model merges them into the shanks), are bodies on ``ankle_angle_*`` coordinates
+  locked at that angle, so the .mot's ankle columns play too;
+* the pelvis is a ``Body`` welded to ground at the seat placement (trunk angle, seat x/y),
+  carrying the head–arms–trunk inertia that fesmsk's fixed root holds;
+* every 1-DOF revolute joint becomes a ``CustomJoint``. Its parent offset frame is the
+  Pinocchio joint placement (rotation as body-fixed X-Y-Z angles) and its first rotation axis
+  is the Pinocchio axis, so the child body frame *is* the Pinocchio joint frame. The
+  coordinate names are the columns of fesmsk's ``.mot`` files
+  (:data:`fesmsk.io.opensim.OPENSIM_COORDINATES`): ``hip_flexion_r`` with fesmsk's sign;
+  ``knee_angle_r`` = −knee flexion, OpenSim's gait-model convention, so its axis is the
+  negated fesmsk axis; ``crank``. Ranges are fesmsk's joint limits;
+* each pedal–foot loop becomes a ``PointConstraint`` between the foot's pedal point and the
+  crank's pedal point (the same points as fesmsk's loop closures);
+* gravity (0, −9.81, 0), fesmsk's world frame (x forward, y up, z to the right).
+
+Not carried (:data:`NOT_CARRIED`, also written into the model's ``publications`` note and
+docs/opensim.md): the flywheel's separate body (its reflected inertia is in the crank's
+I_zz, as in fesmsk), the crank load and passive joint torques (fesmsk force models, not
+OpenSim components), the muscles (the next step of the OpenSim issue) and the visual meshes.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from fesmsk.errors import InputError
+from fesmsk.io.opensim import OPENSIM_COORDINATES
+
+#: what the export does not carry (the model's note says so too)
+NOT_CARRIED = ("fesmsk export: bodies, joints, ranges and the pedal closures only. Not carried: "
+               "muscles, FES activation, passive joint torques, the crank load and the "
+               "flywheel as a body (its reflected inertia is in the crank body), meshes. The "
+               "ankles are locked at the ergometer's foot angle.")
+
+
+def coordinate_name(joint: str) -> tuple[str, float]:
+    """(OpenSim coordinate name, sign) of a fesmsk joint (the .mot column mapping)."""
+    return OPENSIM_COORDINATES.get(joint, (joint, 1.0))
+
+
+def _f(v) -> str:
+    return " ".join(repr(float(x)) for x in np.atleast_1d(v))
+
+
+def _xyz_body_fixed(R) -> np.ndarray:
+    """Body-fixed X-Y-Z angles (OpenSim's frame orientation) of rotation matrix ``R``."""
+    from scipy.spatial.transform import Rotation  # noqa: PLC0415
+    return Rotation.from_matrix(np.asarray(R, float)).as_euler("XYZ")
+
+
+def _body_name(model, jid: int) -> str:
+    import pinocchio as pin  # noqa: PLC0415
+    for f in model.frames:
+        if f.parentJoint == jid and f.type == pin.FrameType.BODY:
+            return f.name
+    return model.names[jid]
+
+
+def _axis(joint_model) -> np.ndarray:
+    short = joint_model.shortname()
+    fixed = {"JointModelRX": (1, 0, 0), "JointModelRY": (0, 1, 0), "JointModelRZ": (0, 0, 1)}
+    if short in fixed:
+        return np.array(fixed[short], float)
+    if short == "JointModelRevoluteUnaligned":
+        return np.array(joint_model.extract().axis, float)
+    raise InputError("joint", short, "only 1-DOF revolute joints are exported to OpenSim")
+
+
+def _other_axes(axis):
+    """Two unit axes completing ``axis`` to an independent set (CustomJoint needs three)."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    e = np.eye(3)[int(np.argmin(np.abs(a)))]
+    b = np.cross(a, e)
+    b /= np.linalg.norm(b)
+    return b, np.cross(a, b)
+
+
+def _sub(parent, tag, text=None, **attrib):
+    el = ET.SubElement(parent, tag, attrib)
+    if text is not None:
+        el.text = text
+    return el
+
+
+def _body(bodies, name, mass, com, I3):
+    b = _sub(bodies, "Body", name=name)
+    _sub(b, "mass", _f(mass))
+    _sub(b, "mass_center", _f(com))
+    I3 = np.asarray(I3, float)
+    _sub(b, "inertia", _f([I3[0, 0], I3[1, 1], I3[2, 2], I3[0, 1], I3[0, 2], I3[1, 2]]))
+
+
+def _offset(frames, name, parent_path, translation, rotation):
+    f = _sub(frames, "PhysicalOffsetFrame", name=name)
+    _sub(f, "socket_parent", parent_path)
+    _sub(f, "translation", _f(translation))
+    _sub(f, "orientation", _f(_xyz_body_fixed(rotation)))
+
+
+def _joint(joints, kind, name):
+    j = _sub(joints, kind, name=name)
+    _sub(j, "socket_parent_frame", f"{name}_parent_offset")
+    _sub(j, "socket_child_frame", f"{name}_child_offset")
+    return j
+
+
+def _frames(j, name, parent_path, child_path, placement):
+    fr = _sub(j, "frames")
+    _offset(fr, f"{name}_parent_offset", parent_path, placement.translation,
+            placement.rotation)
+    _offset(fr, f"{name}_child_offset", child_path, np.zeros(3), np.eye(3))
+
+
+def _spatial_transform(j, coord, axis):
+    st = _sub(j, "SpatialTransform")
+    b, c = _other_axes(axis)
+    for i, (nm, ax) in enumerate((("rotation1", axis), ("rotation2", b), ("rotation3", c),
+                                  ("translation1", (1, 0, 0)), ("translation2", (0, 1, 0)),
+                                  ("translation3", (0, 0, 1)))):
+        ta = _sub(st, "TransformAxis", name=nm)
+        _sub(ta, "coordinates", coord if i == 0 else "")
+        _sub(ta, "axis", _f(ax))
+        if i == 0:
+            lf = _sub(ta, "LinearFunction", name="function")
+            _sub(lf, "coefficients", "1 0")
+        else:
+            cf = _sub(ta, "Constant", name="function")
+            _sub(cf, "value", "0")
+
+
+def _locked_joint(bodyset, jointset, bm, jname, parent, value):
+    """Body and joint ``jname`` of the unreduced body model ``bm``, its coordinate locked at
+    ``value`` (fesmsk's sign)."""
+    jid = bm.getJointId(jname)
+    Y = bm.inertias[jid]
+    bname = _body_name(bm, jid)
+    _body(bodyset, bname, Y.mass, Y.lever, Y.inertia)
+    coord, sign = coordinate_name(jname)
+    jm = bm.joints[jid]
+    lo, hi = sorted((sign * float(bm.lowerPositionLimit[jm.idx_q]),
+                     sign * float(bm.upperPositionLimit[jm.idx_q])))
+    j = _joint(jointset, "CustomJoint", jname)
+    c = _sub(_sub(j, "coordinates"), "Coordinate", name=coord)
+    _sub(c, "default_value", _f(sign * value))
+    _sub(c, "range", _f([lo, hi]))
+    _sub(c, "clamped", "false")
+    _sub(c, "locked", "true")
+    _frames(j, jname, parent, f"/bodyset/{bname}", bm.jointPlacements[jid])
+    _spatial_transform(j, coord, sign * _axis(jm))
+
+
+def cycle_osim_xml(assembled, name: str = "fesmsk_cycle") -> str:
+    """The .osim document (OpenSim 4 XML) of an assembled cycle model (see the module doc)."""
+    if assembled.kind != "cycle":
+        raise InputError("ergometer", assembled.kind, "cycle (the rowing export: not yet)")
+    m = assembled.model
+    doc = ET.Element("OpenSimDocument", Version="40600")
+    model = _sub(doc, "Model", name=name)
+    _sub(model, "gravity", _f(m.gravity.linear))
+    _sub(model, "credits", "fesmsk (https://pypi.org/project/fesmsk), fesmsk.io.osim_export")
+    _sub(model, "publications", NOT_CARRIED)
+    _sub(model, "length_units", "meters")
+    _sub(model, "force_units", "N")
+    bodyset = _sub(_sub(model, "BodySet", name="bodyset"), "objects")
+    jointset = _sub(_sub(model, "JointSet", name="jointset"), "objects")
+    # pelvis: welded at the seat, with the universe inertia (fesmsk's fixed HAT) in its frame
+    oMp = m.frames[m.getFrameId("pelvis")].placement
+    I0 = m.inertias[0]
+    _body(bodyset, "pelvis", I0.mass, oMp.actInv(I0.lever),
+          oMp.rotation.T @ I0.inertia @ oMp.rotation)
+    w = _joint(jointset, "WeldJoint", "seat_weld")
+    _frames(w, "seat_weld", "/ground", "/bodyset/pelvis", oMp)
+    names = {0: None}
+    locked = dict(assembled.locked_joints)
+    bm = None
+    if locked:                       # the feet: bodies on locked ankles (the .mot columns)
+        from fesmsk.ergometers.assembly import cycle_body  # noqa: PLC0415
+        bm = cycle_body(assembled.table, assembled.geometry.pedal_offset_m)[0].model
+    for jid in range(1, m.njoints):
+        jm = m.joints[jid]
+        if jm.nq != 1:
+            raise InputError("joint", m.names[jid], "only 1-DOF joints are exported")
+        Y = m.inertias[jid]
+        bname = _body_name(m, jid)
+        names[jid] = bname
+        jname = m.names[jid]
+        ankle = jname.replace("knee_flexion", "ankle_dorsiflexion")
+        if bm is not None and jname.startswith("knee_flexion") and ankle in locked:
+            Y = bm.inertias[bm.getJointId(jname)]          # the shank without its foot
+        _body(bodyset, bname, Y.mass, Y.lever, Y.inertia)
+        place = m.jointPlacements[jid]
+        if m.parents[jid] == 0:
+            if jname == "crank":
+                parent = "/ground"
+            else:
+                parent, place = "/bodyset/pelvis", oMp.inverse() * place
+        else:
+            parent = f"/bodyset/{names[m.parents[jid]]}"
+        coord, sign = coordinate_name(jname)
+        lo, hi = float(m.lowerPositionLimit[jm.idx_q]), float(m.upperPositionLimit[jm.idx_q])
+        if jname == "crank":
+            lo, hi = -100.0 * math.pi, 100.0 * math.pi
+        lo, hi = sorted((sign * lo, sign * hi))
+        j = _joint(jointset, "CustomJoint", jname)
+        c = _sub(_sub(j, "coordinates"), "Coordinate", name=coord)
+        _sub(c, "default_value", _f(min(max(0.0, lo), hi)))
+        _sub(c, "range", _f([lo, hi]))
+        _sub(c, "clamped", "false")
+        _sub(c, "locked", "false")
+        _frames(j, jname, parent, f"/bodyset/{bname}", place)
+        _spatial_transform(j, coord, sign * _axis(jm))
+        if bm is not None and jname.startswith("knee_flexion") and ankle in locked:
+            _locked_joint(bodyset, jointset, bm, ankle, f"/bodyset/{bname}", locked[ankle])
+    cons = _sub(_sub(model, "ConstraintSet", name="constraintset"), "objects")
+    for lp in assembled.loops:
+        fb = m.frames[m.getFrameId(lp.frame_b)]
+        if bm is not None:           # the pedal point on the foot body
+            fa = bm.frames[bm.getFrameId(lp.frame_a)]
+            body_a = _body_name(bm, fa.parentJoint)
+        else:
+            fa = m.frames[m.getFrameId(lp.frame_a)]
+            body_a = names[fa.parentJoint]
+        pc = _sub(cons, "PointConstraint", name=f"{lp.name}_closure")
+        _sub(pc, "socket_body_1", f"/bodyset/{body_a}")
+        _sub(pc, "socket_body_2", f"/bodyset/{names[fb.parentJoint]}")
+        _sub(pc, "location_body_1", _f(fa.placement.translation))
+        _sub(pc, "location_body_2", _f(fb.placement.translation))
+    ET.indent(doc, "\t")
+    return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode")
+
+
+def write_osim(assembled, path, name: str = "fesmsk_cycle") -> Path:
+    """Write :func:`cycle_osim_xml` to ``path`` atomically; the path written."""
+    from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415
+    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name) + "\n")
+
+
+def q_opensim(assembled, q) -> dict:
+    """{OpenSim coordinate: value} of fesmsk's q (signs of the .mot mapping)."""
+    m = assembled.model
+    out = {}
+    for jid in range(1, m.njoints):
+        coord, sign = coordinate_name(m.names[jid])
+        out[coord] = sign * float(q[m.joints[jid].idx_q])
+    return out

@@ -1,0 +1,86 @@
+"""OpenSim 4.6 probe, run as its own process (``python tests/osim_probe.py < request.json``).
+
+The ``opensim`` wheel cannot share a process with ``casadi`` (its bundled CasADi clashes with
+CasADi 3.8's symbols), so the tests ask OpenSim here, importing nothing of fesmsk, and
+compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
+
+    {"model": "path.osim",
+     "states": [{"q": {coord: value}, "u": {coord: value}, "udot": {coord: value}}, ...],
+     "assemble": {"crank": value} | null,
+     "points": [["/bodyset/shank_r", [x, y, z]], ...],
+     "table": "motion.mot" | null}
+
+Answer (JSON, the last line of stdout): the coordinate names in mobility order; per state the mass matrix
+(``SimbodyMatterSubsystem.calcM``) and the inverse-dynamics generalized forces
+(``InverseDynamicsSolver``, gravity included) in that order; after assembling with the given
+coordinates locked at their values, every coordinate's value and the ground positions of
+``points``; the column labels and row count of ``table`` read as an OpenSim
+``TimeSeriesTable``.
+"""
+
+import json
+import sys
+
+import opensim as osim
+
+
+def main():
+    req = json.load(sys.stdin)
+    osim.Logger.setLevelString("error")
+    model = osim.Model(req["model"])
+    state = model.initSystem()
+    cs = model.getCoordinateSet()
+    coords = [cs.get(i) for i in range(cs.getSize())]
+    # mobility order: OpenSim's Coordinate -> (mobilized body, q index)
+    order = sorted(range(len(coords)), key=lambda i: (coords[i].getBodyIndex(),
+                                                       coords[i].getMobilizerQIndex()))
+    names = [coords[i].getName() for i in order]
+    out = {"coordinates": names, "states": [], "constraints": model.getNumConstraints()}
+    ids = osim.InverseDynamicsSolver(model)
+    for st in req.get("states", []):
+        for c in coords:
+            # a locked coordinate ignores setValue; the state is set as given (a locked ankle
+            # is given at its locked value), not as initSystem's assembly left it
+            c.setLocked(state, False)
+            c.setValue(state, float(st["q"].get(c.getName(), 0.0)), False)
+            c.setSpeedValue(state, float(st["u"].get(c.getName(), 0.0)))
+        model.realizeDynamics(state)
+        M = osim.Matrix()
+        model.getMatterSubsystem().calcM(state, M)
+        udot = osim.Vector(len(names), 0.0)
+        for k, n in enumerate(names):
+            udot.set(k, float(st["udot"].get(n, 0.0)))
+        tau = ids.solve(state, udot)
+        out["states"].append({
+            "M": [[M.get(i, j) for j in range(M.ncol())] for i in range(M.nrow())],
+            "tau": [tau.get(i) for i in range(tau.size())]})
+    if req.get("assemble") is not None:
+        for c in coords:
+            if c.getName() in req["assemble"]:
+                c.setDefaultValue(float(req["assemble"][c.getName()]))
+                c.setDefaultLocked(True)
+            elif "guess" in req and c.getName() in req["guess"]:
+                c.setDefaultValue(float(req["guess"][c.getName()]))
+        model.set_assembly_accuracy(float(req.get("accuracy", 1e-12)))
+        state = model.initSystem()
+        model.assemble(state)               # the constraints, from the default values
+        model.realizePosition(state)
+        out["assembled"] = {c.getName(): c.getValue(state) for c in
+                            [model.getCoordinateSet().get(i)
+                             for i in range(model.getCoordinateSet().getSize())]}
+        pts = []
+        for path, p in req.get("points", []):
+            frame = model.getComponent(path)
+            g = osim.PhysicalFrame.safeDownCast(frame).findStationLocationInGround(
+                state, osim.Vec3(*p))
+            pts.append([g.get(0), g.get(1), g.get(2)])
+        out["points"] = pts
+    if req.get("table"):
+        table = osim.TimeSeriesTable(req["table"])
+        out["table_columns"] = list(table.getColumnLabels())
+        out["table_rows"] = table.getNumRows()
+    sys.stdout.write("\n" + json.dumps(out) + "\n")    # the last line is the answer
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,152 @@
+"""The .osim export of a subject on the cycle, checked by OpenSim 4.6 itself (issue 22 item 2).
+
+References: OpenSim's own multibody code (Simbody's ``calcM`` and OpenSim's
+``InverseDynamicsSolver``, through tests/osim_probe.py in a separate process because the
+``opensim`` wheel cannot share a process with ``casadi``) against Pinocchio's CRBA and RNEA
+on fesmsk's model; OpenSim's assembler against fesmsk's closed-form loop kinematics
+(``q_from_reduced``).
+"""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from fesmsk.anthropometry import Subject, segment_table
+from fesmsk.ergometers.assembly import build_cycle_model
+from fesmsk.ergometers.seats import default_cycle_geometry
+from fesmsk.io.osim_export import coordinate_name, write_osim
+
+PROBE = Path(__file__).with_name("osim_probe.py")
+
+
+def _probe(request: dict) -> dict:
+    r = subprocess.run([sys.executable, str(PROBE)], input=json.dumps(request),
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return json.loads(r.stdout.strip().splitlines()[-1])
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    t = segment_table(Subject(height_m=1.78, mass_kg=72.0, sex="female"))
+    am = build_cycle_model(t, default_cycle_geometry(t))
+    path = write_osim(am, tmp_path_factory.mktemp("osim") / "cycle.osim")
+    return am, path
+
+
+def _coords(am, vec, which="q"):
+    m = am.model
+    out = {coordinate_name(k)[0]: (coordinate_name(k)[1] * v if which == "q" else 0.0)
+           for k, v in am.locked_joints.items()}     # the feet, locked at the foot angle
+    for jid in range(1, m.njoints):
+        c, s = coordinate_name(m.names[jid])
+        j = m.joints[jid]
+        out[c] = s * float(vec[j.idx_q if which == "q" else j.idx_v])
+    return out
+
+
+def test_mass_matrix_and_inverse_dynamics_equal_pinocchio(exported):
+    am, path = exported
+    m = am.model
+    d = m.createData()
+    rng = np.random.default_rng(4)
+    states, ref = [], []
+    for _ in range(20):
+        q = rng.uniform(-1.2, 1.2, m.nq)
+        v = rng.uniform(-3, 3, m.nv)
+        a = rng.uniform(-5, 5, m.nv)
+        states.append({"q": _coords(am, q), "u": _coords(am, v, "v"),
+                       "udot": _coords(am, a, "v")})
+        M = pin.crba(m, d, q)
+        ref.append((np.triu(M) + np.triu(M, 1).T, pin.rnea(m, d, q, v, a)))
+    out = _probe({"model": str(path), "states": states})
+    assert out["constraints"] == 2
+    # fesmsk index and sign of each OpenSim coordinate, in OpenSim's mobility order
+    # the locked ankles are OpenSim mobilities too (at rest, at the foot angle): the blocks of
+    # the other coordinates are fesmsk's reduced model, the feet welded at that angle
+    assert {"ankle_angle_r", "ankle_angle_l"} <= set(out["coordinates"])
+    idx, sgn, rows = [], [], []
+    by_name = {coordinate_name(m.names[j])[0]: j for j in range(1, m.njoints)}
+    for k, c in enumerate(out["coordinates"]):
+        if c not in by_name:
+            continue
+        j = by_name[c]
+        rows.append(k)
+        idx.append(m.joints[j].idx_v)
+        sgn.append(coordinate_name(m.names[j])[1])
+    assert len(rows) == m.nv
+    S = np.diag(sgn)
+    for st, (M_ref, tau_ref) in zip(out["states"], ref):
+        M_os = np.array(st["M"])[np.ix_(rows, rows)]
+        M_pin = S @ M_ref[np.ix_(idx, idx)] @ S
+        assert np.max(np.abs(M_os - M_pin)) <= 1e-8 * np.max(np.abs(M_pin))
+        tau_pin = S @ tau_ref[idx]
+        tau_os = np.array(st["tau"])[rows]
+        assert np.max(np.abs(tau_os - tau_pin)) <= 1e-8 * np.max(np.abs(tau_pin))
+
+
+def test_the_pedal_constraints_hold_where_fesmsk_closes_the_loops(exported):
+    """OpenSim's PointConstraint points, placed by OpenSim's kinematics at fesmsk's
+    closed-form loop coordinates (q_from_reduced), coincide: the same loops, built twice."""
+    import xml.etree.ElementTree as ET
+    am, path = exported
+    pts = []                 # the constraints' own bodies and points, read from the file
+    for pc in ET.parse(path).getroot().iter("PointConstraint"):
+        for k in ("1", "2"):
+            pts.append([pc.find(f"socket_body_{k}").text,
+                        [float(x) for x in pc.find(f"location_body_{k}").text.split()]])
+    assert len(pts) == 4 and pts[0][0].endswith("foot_r") and pts[1][0].endswith("crank")
+    for phi in (0.0, 0.7, 2.5, 4.4):
+        q = am.q_from_reduced(phi)
+        coords = _coords(am, q)
+        out = _probe({"model": str(path), "assemble": {"crank": float(phi)},
+                      "guess": {k: v for k, v in coords.items() if k != "crank"},
+                      "points": pts})
+        P = np.array(out["points"])
+        assert np.max(np.abs(P[0] - P[1])) < 1e-12 and np.max(np.abs(P[2] - P[3])) < 1e-12
+        for c, v in coords.items():          # and OpenSim's assembly leaves them there
+            assert out["assembled"][c] == pytest.approx(v, abs=1e-9), c
+
+
+def test_cli_export_and_a_fesmsk_motion_play_on_the_model(tmp_path):
+    from fesmsk.cli import main
+    from fesmsk.io.opensim import write_mot
+    out = tmp_path / "p01"
+    assert main(["model", "export-osim", "--height-m", "1.70", "--mass-kg", "65", "--sex",
+                 "female", "--ergometer", "cycle", "--crank-length-m", "0.16",
+                 "--out", str(out)]) == 0
+    osim_file = out / "subject.osim"
+    assert osim_file.is_file() and (out / "subject.urdf").is_file()
+    # a motion as fesmsk writes it (the columns of `fesmsk optimise`'s motion.mot)
+    from fesmsk.ergometers.assembly import build_cycle_model
+    from fesmsk.ergometers.cycle import CycleGeometry
+    t = segment_table(Subject(height_m=1.70, mass_kg=65.0, sex="female"))
+    am = build_cycle_model(t, CycleGeometry(0.65, 0.05, 0.16, 1.2))
+    phis = np.linspace(0, 2 * np.pi, 13)
+    cols = {}
+    for phi in phis:
+        q = am.q_from_reduced(phi)
+        for j in range(1, am.model.njoints):
+            cols.setdefault(am.model.names[j], []).append(q[am.model.joints[j].idx_q])
+    for k, v in am.locked_joints.items():
+        cols[k] = [v] * phis.size
+    mot = write_mot(tmp_path / "motion.mot", phis / 4.4, {k: np.array(v) for k, v in
+                                                          cols.items()}, angular=list(cols))
+    res = _probe({"model": str(osim_file), "table": str(mot)})
+    assert res["table_rows"] == phis.size
+    assert set(res["table_columns"]) == set(res["coordinates"])   # every column plays
+    assert res["constraints"] == 2
+
+
+def test_rowing_export_is_refused_clearly():
+    from fesmsk.errors import InputError
+    from fesmsk.ergometers.rowing import RowingGeometry
+    from fesmsk.studies.specs import ModelBuild, SubjectSpec
+    with pytest.raises(InputError, match="rowing export is not written yet"):
+        ModelBuild(subject=SubjectSpec(height_m=1.7, mass_kg=65, sex="male"),
+                   rowing=RowingGeometry(), osim=True)
