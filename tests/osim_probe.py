@@ -8,14 +8,16 @@ compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
      "states": [{"q": {coord: value}, "u": {coord: value}, "udot": {coord: value}}, ...],
      "assemble": {"crank": value} | null,
      "points": [["/bodyset/shank_r", [x, y, z]], ...],
-     "table": "motion.mot" | null}
+     "table": "motion.mot" | null,
+     "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null}
 
 Answer (JSON, the last line of stdout): the coordinate names in mobility order; per state the mass matrix
 (``SimbodyMatterSubsystem.calcM``) and the inverse-dynamics generalized forces
 (``InverseDynamicsSolver``, gravity included) in that order; after assembling with the given
 coordinates locked at their values, every coordinate's value and the ground positions of
 ``points``; the column labels and row count of ``table`` read as an OpenSim
-``TimeSeriesTable``.
+``TimeSeriesTable``; the coordinates at ``times`` of a forward simulation (``Manager``, no
+actuators) from the given state, the coordinates not given kept locked.
 """
 
 import json
@@ -75,6 +77,30 @@ def main():
                 state, osim.Vec3(*p))
             pts.append([g.get(0), g.get(1), g.get(2)])
         out["points"] = pts
+    if req.get("simulate"):
+        # forward simulation, no actuators: gravity and the constraints (Simbody projects
+        # onto the constraint manifold), from the given loop-consistent state
+        sim = req["simulate"]
+        model.set_assembly_accuracy(1e-12)
+        state = model.initSystem()
+        for c in coords:             # given: set; not given: at its default, locked
+            c.setLocked(state, False)
+            c.setValue(state, float(sim["q"].get(c.getName(), c.getDefaultValue())), False)
+            c.setSpeedValue(state, float(sim["u"].get(c.getName(), 0.0)))
+        for c in coords:
+            if c.getName() not in sim["q"]:
+                c.setLocked(state, True)
+        model.realizeVelocity(state)
+        manager = osim.Manager(model)
+        manager.setIntegratorAccuracy(float(sim.get("accuracy", 1e-10)))
+        state.setTime(0.0)
+        manager.initialize(state)
+        traj = []
+        for t in sim["times"]:
+            if t > 0:
+                state = manager.integrate(float(t))
+            traj.append({c.getName(): c.getValue(state) for c in coords})
+        out["trajectory"] = traj
     if req.get("table"):
         table = osim.TimeSeriesTable(req["table"])
         out["table_columns"] = list(table.getColumnLabels())

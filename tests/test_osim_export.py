@@ -150,3 +150,37 @@ def test_rowing_export_is_refused_clearly():
     with pytest.raises(InputError, match="rowing export is not written yet"):
         ModelBuild(subject=SubjectSpec(height_m=1.7, mass_kg=65, sex="male"),
                    rowing=RowingGeometry(), osim=True)
+
+
+def test_passive_forward_simulation_equals_fesmsk_reduced_dynamics(exported):
+    """1 s of the legs on the crank under gravity alone (no muscles, load or passive torques):
+    OpenSim's Manager on the full constrained multibody model against fesmsk's reduced 1-DOF
+    crank dynamics (Kane projection, CasADi) integrated by scipy's DOP853 (rtol 1e-11)."""
+    from scipy.integrate import solve_ivp
+
+    from fesmsk.ergometers.dynamics import ReducedCycleDynamics
+    am, path = exported
+    rd = ReducedCycleDynamics(am)
+    fwd = rd.forward()
+
+    def rhs(_t, y):
+        return [y[1], float(fwd(y[0], y[1], 0.0))]
+
+    phi0, w0 = 0.3, 4.0
+    times = np.linspace(0.0, 1.0, 11)
+    sol = solve_ivp(rhs, (0.0, 1.0), [phi0, w0], method="DOP853", rtol=1e-11, atol=1e-12,
+                    t_eval=times)
+    assert sol.success
+    q0 = am.q_from_reduced(phi0)
+    u0 = am.v_from_reduced(phi0, w0)
+    free = {k: v for k, v in _coords(am, q0).items() if not k.startswith("ankle")}
+    out = _probe({"model": str(path), "simulate": {"q": free, "u": _coords(am, u0, "v"),
+                                                   "times": times.tolist()}})
+    worst = 0.0
+    for phi, row in zip(sol.y[0], out["trajectory"]):
+        for c, v in _coords(am, am.q_from_reduced(phi)).items():
+            worst = max(worst, abs(row[c] - v))
+    # the crank turns ~4 rad in the second; every coordinate within 1e-3 rad (issue 22)
+    assert abs(out["trajectory"][-1]["crank"] - phi0) > 1.0
+    print(f"passive 1 s: largest coordinate difference {worst:.2e} rad")
+    assert worst < 1e-3, worst
