@@ -9,6 +9,7 @@ compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
      "assemble": {"crank": value} | null,
      "points": [["/bodyset/shank_r", [x, y, z]], ...],
      "table": "motion.mot" | null,
+     "muscles": {"states": [{coord: value}], "coordinates": [coord, ...]} | null,
      "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null}
 
 Answer (JSON, the last line of stdout): the coordinate names in mobility order; per state the mass matrix
@@ -39,6 +40,9 @@ def main():
     names = [coords[i].getName() for i in order]
     out = {"coordinates": names, "states": [], "constraints": model.getNumConstraints()}
     ids = osim.InverseDynamicsSolver(model)
+    forces = model.getForceSet()
+    for i in range(forces.getSize()):        # the multibody alone: muscles apply nothing
+        forces.get(i).setAppliesForce(state, False)
     for st in req.get("states", []):
         for c in coords:
             # a locked coordinate ignores setValue; the state is set as given (a locked ankle
@@ -78,11 +82,14 @@ def main():
             pts.append([g.get(0), g.get(1), g.get(2)])
         out["points"] = pts
     if req.get("simulate"):
-        # forward simulation, no actuators: gravity and the constraints (Simbody projects
+        # forward simulation, no actuators and no muscle forces: gravity and the constraints (Simbody projects
         # onto the constraint manifold), from the given loop-consistent state
         sim = req["simulate"]
         model.set_assembly_accuracy(1e-12)
         state = model.initSystem()
+        fs = model.getForceSet()
+        for i in range(fs.getSize()):        # passive: no muscle forces either
+            fs.get(i).setAppliesForce(state, False)
         for c in coords:             # given: set; not given: at its default, locked
             c.setLocked(state, False)
             c.setValue(state, float(sim["q"].get(c.getName(), c.getDefaultValue())), False)
@@ -101,6 +108,28 @@ def main():
                 state = manager.integrate(float(t))
             traj.append({c.getName(): c.getValue(state) for c in coords})
         out["trajectory"] = traj
+    if req.get("muscles"):
+        # muscle-tendon lengths and moment arms (OpenSim's GeometryPath) at given coordinates
+        mreq = req["muscles"]
+        state = model.initSystem()
+        cons = model.getConstraintSet()
+        for i in range(cons.getSize()):      # the open chain: OpenSim's MomentArmSolver
+            cons.get(i).setIsEnforced(state, False)   # would couple the loop's coordinates
+        muscles = model.getMuscles()
+        names_m = [muscles.get(i).getName() for i in range(muscles.getSize())]
+        res = []
+        for st in mreq["states"]:
+            for c in coords:
+                c.setLocked(state, False)
+                c.setValue(state, float(st.get(c.getName(), c.getDefaultValue())), False)
+            model.realizePosition(state)
+            row = {"length": [muscles.get(i).getLength(state) for i in range(len(names_m))],
+                   "moment_arm": {c: [muscles.get(i).computeMomentArm(state, cs.get(c))
+                                      for i in range(len(names_m))]
+                                  for c in mreq["coordinates"]}}
+            res.append(row)
+        out["muscle_names"] = names_m
+        out["muscles"] = res
     if req.get("table"):
         table = osim.TimeSeriesTable(req["table"])
         out["table_columns"] = list(table.getColumnLabels())

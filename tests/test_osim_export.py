@@ -184,3 +184,39 @@ def test_passive_forward_simulation_equals_fesmsk_reduced_dynamics(exported):
     assert abs(out["trajectory"][-1]["crank"] - phi0) > 1.0
     print(f"passive 1 s: largest coordinate difference {worst:.2e} rad")
     assert worst < 1e-3, worst
+
+
+def test_muscle_lengths_and_moment_arms_equal_fesmsk(exported):
+    """OpenSim's GeometryPath (fixed, conditional and moving points) on the exported muscles
+    against fesmsk's MuscleGeometry on the assembled model, on a hip x knee grid: lengths
+    and moment arms to 1e-6 m (issue 22)."""
+    from fesmsk.muscles.geometry import MuscleGeometry
+    am, path = exported
+    geo = MuscleGeometry(am)
+    hips = np.radians([-10.3, 20.6, 50.1, 80.45, 109.7])     # off the spline knots (1°)
+    knees = np.radians([5.37, 40.71, 75.22, 110.9, 139.46])
+    states, Q = [], []
+    for h in hips:
+        for k in knees:
+            q = np.array(am.q_from_reduced(0.0))
+            for s in "rl":
+                q[am.joint_q_index(f"hip_flexion_{s}")] = h
+                q[am.joint_q_index(f"knee_flexion_{s}")] = k
+            Q.append(q)
+            states.append(_coords(am, q))
+    coords = ["hip_flexion_r", "knee_angle_r", "hip_flexion_l", "knee_angle_l"]
+    out = _probe({"model": str(path), "muscles": {"states": states, "coordinates": coords}})
+    assert sorted(out["muscle_names"]) == sorted(geo.names)
+    col = [out["muscle_names"].index(n) for n in geo.names]
+    L, R = geo.lengths_and_moment_arms(np.array(Q))
+    fes_coord = {"hip_flexion_r": ("hip_flexion_r", 1.0), "knee_angle_r": ("knee_flexion_r", -1.0),
+                 "hip_flexion_l": ("hip_flexion_l", 1.0), "knee_angle_l": ("knee_flexion_l", -1.0)}
+    worst_l = worst_r = 0.0
+    for n, row in enumerate(out["muscles"]):
+        worst_l = max(worst_l, np.max(np.abs(np.array(row["length"])[col] - L[n])))
+        for c in coords:
+            fc, sgn = fes_coord[c]
+            r_fes = sgn * R[n][:, geo.coordinates.index(fc)]
+            worst_r = max(worst_r, np.max(np.abs(np.array(row["moment_arm"][c])[col] - r_fes)))
+    print(f"muscle paths: largest length difference {worst_l:.2e} m, moment arm {worst_r:.2e} m")
+    assert worst_l < 1e-6 and worst_r < 1e-6

@@ -66,9 +66,9 @@ def register(subparsers) -> None:
                                    "ergometer flags; writes DIR/subject.osim (bodies with "
                                    "fesmsk's masses and inertias, hip and knee joints with "
                                    "their ranges, the crank, the pedal closures as "
-                                   "PointConstraints; coordinate names = the .mot columns) "
-                                   "besides the model build files. Muscles are not exported "
-                                   "yet (docs/opensim.md).",
+                                   "PointConstraints, the muscles as DeGrooteFregly2016Muscle "
+                                   "with fesmsk's path points; coordinate names = the .mot "
+                                   "columns) besides the model build files (docs/opensim.md).",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     for action in b._actions:               # the build command's flags, shared
         if action.dest in ("help", "osim"):

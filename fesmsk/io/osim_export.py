@@ -22,12 +22,17 @@ body by body, from the Pinocchio model of :func:`fesmsk.ergometers.assembly.buil
   negated fesmsk axis; ``crank``. Ranges are fesmsk's joint limits;
 * each pedal–foot loop becomes a ``PointConstraint`` between the foot's pedal point and the
   crank's pedal point (the same points as fesmsk's loop closures);
-* gravity (0, −9.81, 0), fesmsk's world frame (x forward, y up, z to the right).
+* the muscles of :class:`fesmsk.muscles.layer.MuscleLayer` (gait10dof18musc, both legs)
+  become ``DeGrooteFregly2016Muscle`` with a rigid tendon, fesmsk's F_max, scaled l_opt and
+  l_ts, pennation and v_max, and fesmsk's path points (fixed, conditional and, where the
+  tibia translates, MovingPathPoints sampled every 1° as SimmSplines of the knee coordinate);
+* gravity (0, −9.81, 0), fesmsk's world frame (x forward, y up, z to the right);
+* default coordinate values: the loops closed at crank angle 0, so the model opens assembled.
 
 Not carried (:data:`NOT_CARRIED`, also written into the model's ``publications`` note and
 docs/opensim.md): the flywheel's separate body (its reflected inertia is in the crank's
 I_zz, as in fesmsk), the crank load and passive joint torques (fesmsk force models, not
-OpenSim components), the muscles (the next step of the OpenSim issue) and the visual meshes.
+OpenSim components), fesmsk's FES activation dynamics and the visual meshes.
 """
 
 from __future__ import annotations
@@ -42,10 +47,12 @@ from fesmsk.errors import InputError
 from fesmsk.io.opensim import OPENSIM_COORDINATES
 
 #: what the export does not carry (the model's note says so too)
-NOT_CARRIED = ("fesmsk export: bodies, joints, ranges and the pedal closures only. Not carried: "
-               "muscles, FES activation, passive joint torques, the crank load and the "
-               "flywheel as a body (its reflected inertia is in the crank body), meshes. The "
-               "ankles are locked at the ergometer's foot angle.")
+NOT_CARRIED = ("fesmsk export: bodies, joints, ranges, the pedal closures and the muscles "
+               "(DeGrooteFregly2016Muscle, rigid tendon, fesmsk's path points). Not carried: "
+               "fesmsk's FES activation dynamics (OpenSim sees excitations), passive joint "
+               "torques, the crank load and the flywheel as a body (its reflected inertia is "
+               "in the crank body), meshes. The ankles are locked at the ergometer's foot "
+               "angle; the default pose is the closed loop at crank angle 0.")
 
 
 def coordinate_name(joint: str) -> tuple[str, float]:
@@ -164,7 +171,90 @@ def _locked_joint(bodyset, jointset, bm, jname, parent, value):
     _spatial_transform(j, coord, sign * _axis(jm))
 
 
-def cycle_osim_xml(assembled, name: str = "fesmsk_cycle") -> str:
+#: knee-dependent path points are sampled for OpenSim's SimmSpline every this many radians
+#: (1°: a cubic spline through the samples is within ~1e-9 m of fesmsk's point, and its
+#: derivative, which enters the moment arms, within ~1e-7 m)
+SPLINE_STEP_RAD = math.radians(1.0)
+
+
+def _frame_body(bm, frame: str):
+    """(exported body name, placement of ``frame`` in that body's frame) in body model bm."""
+    f = bm.frames[bm.getFrameId(frame)]
+    return ("pelvis" if f.parentJoint == 0 else _body_name(bm, f.parentJoint)), f.placement
+
+
+def _coordinate_path(bm, joint: str) -> tuple[str, float]:
+    coord, sign = coordinate_name(joint)
+    return f"/jointset/{joint}/{coord}", sign
+
+
+def _muscles(model, bm_body, muscles=None):
+    """The muscles of :class:`fesmsk.muscles.layer.MuscleLayer` on the unreduced body, as
+    ``DeGrooteFregly2016Muscle`` with rigid tendons (fesmsk's default), fesmsk's scaled
+    l_opt and l_ts, F_max, pennation and v_max, and its path points: fixed, conditional
+    (active in a coordinate range) and knee-dependent (OpenSim's tibia translation and
+    moving points, carried by fesmsk into the shank frame) as MovingPathPoints with
+    SimmSplines of the knee coordinate."""
+    from fesmsk.muscles.layer import MuscleLayer  # noqa: PLC0415
+    bm = bm_body.model
+    layer = MuscleLayer(bm_body, muscles=muscles)
+    geo = layer.geometry
+    q0 = np.array(geo.q0, float)
+    forces = _sub(_sub(model, "ForceSet", name="forceset"), "objects")
+    idx_joint = {bm.joints[j].idx_q: bm.names[j] for j in range(1, bm.njoints)}
+    for i, path in enumerate(geo.paths):
+        mu = _sub(forces, "DeGrooteFregly2016Muscle", name=path.name)
+        _sub(mu, "max_isometric_force", _f(layer.f_max[i]))
+        _sub(mu, "optimal_fiber_length", _f(layer.l_opt[i]))
+        _sub(mu, "tendon_slack_length", _f(layer.l_ts[i]))
+        _sub(mu, "pennation_angle_at_optimal", _f(layer.alpha0[i]))
+        _sub(mu, "max_contraction_velocity", _f(layer.v_max[i]))
+        _sub(mu, "ignore_tendon_compliance", "true")
+        gp = _sub(mu, "GeometryPath", name="path")
+        pts = _sub(_sub(gp, "PathPointSet", name="pathpointset"), "objects")
+        for k, pt in enumerate(path.points):
+            body, place = _frame_body(bm, pt.frame)
+            pname = f"{path.name}-P{k + 1}"
+            if pt.knee is not None:
+                joint = idx_joint[pt.knee[0]]
+                cpath, sign = _coordinate_path(bm, joint)
+                jm = bm.joints[bm.getJointId(joint)]
+                lo, hi = (float(bm.lowerPositionLimit[jm.idx_q]),
+                          float(bm.upperPositionLimit[jm.idx_q]))
+                margin = math.radians(10.0)
+                th_os = np.arange(min(sign * lo, sign * hi) - margin,
+                                  max(sign * lo, sign * hi) + margin + 1e-12, SPLINE_STEP_RAD)
+                xyz = []
+                for t in th_os:
+                    q = q0.copy()
+                    q[pt.knee[0]] = sign * t
+                    xyz.append(place.act(np.array(pt.local_position(q), float)))
+                xyz = np.array(xyz)
+                el = _sub(pts, "MovingPathPoint", name=pname)
+                _sub(el, "socket_parent_frame", f"/bodyset/{body}")
+                for ax in "xyz":
+                    _sub(el, f"socket_{ax}_coordinate", cpath)
+                for a, ax in enumerate("xyz"):
+                    sp = _sub(_sub(el, f"{ax}_location"), "SimmSpline", name="function")
+                    _sub(sp, "x", _f(th_os))
+                    _sub(sp, "y", _f(xyz[:, a]))
+                continue
+            loc = place.act(np.array(pt.local, float))
+            if pt.active is not None:
+                cpath, sign = _coordinate_path(bm, idx_joint[pt.active[0]])
+                el = _sub(pts, "ConditionalPathPoint", name=pname)
+                _sub(el, "socket_parent_frame", f"/bodyset/{body}")
+                _sub(el, "location", _f(loc))
+                _sub(el, "socket_coordinate", cpath)
+                _sub(el, "range", _f(sorted((sign * pt.active[1], sign * pt.active[2]))))
+            else:
+                el = _sub(pts, "PathPoint", name=pname)
+                _sub(el, "socket_parent_frame", f"/bodyset/{body}")
+                _sub(el, "location", _f(loc))
+    return layer
+
+
+def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True) -> str:
     """The .osim document (OpenSim 4 XML) of an assembled cycle model (see the module doc)."""
     if assembled.kind != "cycle":
         raise InputError("ergometer", assembled.kind, "cycle (the rowing export: not yet)")
@@ -187,6 +277,9 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle") -> str:
     _frames(w, "seat_weld", "/ground", "/bodyset/pelvis", oMp)
     names = {0: None}
     locked = dict(assembled.locked_joints)
+    # default pose: the loops closed at crank 0 (fesmsk's closed form), so the model opens
+    # assembled (at all-zero coordinates the pedal loops cannot close)
+    q_def = np.asarray(assembled.q_from_reduced(0.0), float)
     bm = None
     if locked:                       # the feet: bodies on locked ankles (the .mot columns)
         from fesmsk.ergometers.assembly import cycle_body  # noqa: PLC0415
@@ -218,7 +311,7 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle") -> str:
         lo, hi = sorted((sign * lo, sign * hi))
         j = _joint(jointset, "CustomJoint", jname)
         c = _sub(_sub(j, "coordinates"), "Coordinate", name=coord)
-        _sub(c, "default_value", _f(min(max(0.0, lo), hi)))
+        _sub(c, "default_value", _f(min(max(sign * q_def[jm.idx_q], lo), hi)))
         _sub(c, "range", _f([lo, hi]))
         _sub(c, "clamped", "false")
         _sub(c, "locked", "false")
@@ -240,14 +333,22 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle") -> str:
         _sub(pc, "socket_body_2", f"/bodyset/{names[fb.parentJoint]}")
         _sub(pc, "location_body_1", _f(fa.placement.translation))
         _sub(pc, "location_body_2", _f(fb.placement.translation))
+    if muscles:
+        if bm is None:
+            raise InputError("muscles", True, "the muscle export needs the feet as bodies "
+                             "(an assembly with locked ankles)")
+        from fesmsk.ergometers.assembly import cycle_body  # noqa: PLC0415
+        _muscles(model, cycle_body(assembled.table, assembled.geometry.pedal_offset_m)[0],
+                 None if muscles is True else muscles)
     ET.indent(doc, "\t")
     return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode")
 
 
-def write_osim(assembled, path, name: str = "fesmsk_cycle") -> Path:
-    """Write :func:`cycle_osim_xml` to ``path`` atomically; the path written."""
+def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True) -> Path:
+    """Write :func:`cycle_osim_xml` to ``path`` atomically; the path written. ``muscles``:
+    True (every muscle of both legs), a list of ``'<muscle>_<side>'`` names, or False."""
     from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415
-    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name) + "\n")
+    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name, muscles) + "\n")
 
 
 def q_opensim(assembled, q) -> dict:
