@@ -9,7 +9,8 @@ compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
      "assemble": {"crank": value} | null,
      "points": [["/bodyset/shank_r", [x, y, z]], ...],
      "table": "motion.mot" | null,
-     "muscles": {"states": [{coord: value}], "coordinates": [coord, ...]} | null,
+     "muscles": {"states": [{coord: value}], "coordinates": [coord, ...],
+                 "forces": [{"q": {...}, "u": {...}, "activation": a}]} | null,
      "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null}
 
 Answer (JSON, the last line of stdout): the coordinate names in mobility order; per state the mass matrix
@@ -130,6 +131,26 @@ def main():
             res.append(row)
         out["muscle_names"] = names_m
         out["muscles"] = res
+        if mreq.get("forces"):
+            # forces at given coordinates, speeds and activation (rigid tendon): the active
+            # fibre force along the tendon, the passive one, and the MTU length and speed
+            frows = []
+            for st in mreq["forces"]:
+                for c in coords:
+                    c.setLocked(state, False)
+                    c.setValue(state, float(st["q"].get(c.getName(), c.getDefaultValue())),
+                               False)
+                    c.setSpeedValue(state, float(st["u"].get(c.getName(), 0.0)))
+                for i in range(len(names_m)):
+                    muscles.get(i).setActivation(state, float(st["activation"]))
+                model.realizeDynamics(state)
+                mu = [muscles.get(i) for i in range(len(names_m))]
+                frows.append({"active": [m.getActiveFiberForceAlongTendon(state) for m in mu],
+                              "passive": [m.getPassiveFiberForceAlongTendon(state)
+                                          for m in mu],
+                              "length": [m.getLength(state) for m in mu],
+                              "speed": [m.getLengtheningSpeed(state) for m in mu]})
+            out["forces"] = frows
     if req.get("table"):
         table = osim.TimeSeriesTable(req["table"])
         out["table_columns"] = list(table.getColumnLabels())

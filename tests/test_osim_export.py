@@ -220,3 +220,61 @@ def test_muscle_lengths_and_moment_arms_equal_fesmsk(exported):
             worst_r = max(worst_r, np.max(np.abs(np.array(row["moment_arm"][c])[col] - r_fes)))
     print(f"muscle paths: largest length difference {worst_l:.2e} m, moment arm {worst_r:.2e} m")
     assert worst_l < 1e-6 and worst_r < 1e-6
+
+
+#: DeGrooteFregly2016Muscle's curve constants, full precision (OpenSim 4.6
+#: DeGrooteFregly2016Muscle.h, from De Groote's optcntrlmuscle code; b11 set so f_L(1) = 1).
+#: fesmsk's curves use the paper supplement's 3-decimal values (f_L(1) = 0.9993,
+#: f_V(0) = 1.0023): that alone moves the active force by up to 3e-3 F_max.
+OSIM_B = ((0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
+          (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),
+          (0.1, 1.0, 0.353553390593274, 0.0))
+OSIM_D = (-0.3211346127989808, -8.149, -0.374, 0.8825327733249912)
+
+
+def _osim_active(l_n, v_n):
+    f_l = sum(b1 * np.exp(-0.5 * (l_n - b2) ** 2 / (b3 + b4 * l_n) ** 2)
+              for b1, b2, b3, b4 in OSIM_B)
+    d1, d2, d3, d4 = OSIM_D
+    x = d2 * v_n + d3
+    return f_l * (d1 * np.log(x + np.sqrt(x * x + 1.0)) + d4)
+
+
+def test_active_muscle_force_equals_fesmsk_kinematics_with_opensim_curves(exported):
+    """OpenSim's DeGrooteFregly2016Muscle (rigid tendon) at given posture, joint speeds and
+    activation against fesmsk's MuscleLayer: fibre length, pennation and fibre velocity
+    from fesmsk (``fibre_state``), F_max from the export, and the curves with OpenSim's
+    full-precision constants: the active fibre force along the tendon to 1e-6 F_max. With
+    fesmsk's own (paper-rounded) curves the difference is reported: up to 3e-3 F_max; the
+    passive curves differ by construction (OpenSim shifts its zero to l̃ = 0.2)."""
+    from fesmsk.muscles.layer import MuscleLayer
+    am, path = exported
+    layer = MuscleLayer(am)
+    rng = np.random.default_rng(9)
+    reqs, qs = [], []
+    for _ in range(8):
+        phi = rng.uniform(0, 2 * np.pi)
+        q = am.q_from_reduced(phi)
+        v = am.v_from_reduced(phi, rng.uniform(-6, 6))
+        a = float(rng.uniform(0.05, 1.0))
+        reqs.append({"q": _coords(am, q), "u": _coords(am, v, "v"), "activation": a})
+        qs.append((q, v, a))
+    out = _probe({"model": str(path), "muscles": {"states": [], "coordinates": [],
+                                                  "forces": reqs}})
+    col = [out["muscle_names"].index(n) for n in layer.muscle_names]
+    worst, worst_own, worst_total = 0.0, 0.0, 0.0
+    for (q, v, a), row in zip(qs, out["forces"]):
+        l_mt, v_mt, _ = layer._kinematics(q, v)
+        l_n, v_n, cos_a = layer.fibre_state(l_mt, v_mt)
+        act_os = np.array(row["active"])[col]
+        ref = layer.f_max * a * _osim_active(l_n, v_n) * cos_a
+        worst = max(worst, np.max(np.abs(act_os - ref) / layer.f_max))
+        own = layer.muscle_forces(q, v, a, passive=False)
+        worst_own = max(worst_own, np.max(np.abs(act_os - own) / layer.f_max))
+        tot = act_os + np.array(row["passive"])[col]
+        worst_total = max(worst_total, np.max(np.abs(tot - layer.muscle_forces(q, v, a))
+                                              / layer.f_max))
+    print(f"muscle force: {worst:.2e} F_max with OpenSim's constants; fesmsk's own curves "
+          f"{worst_own:.2e} (active), {worst_total:.2e} (with the passive) F_max")
+    assert worst < 1e-6
+    assert worst_own < 5e-3          # the rounding of the paper's constants, nothing more
