@@ -11,7 +11,8 @@ compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
      "table": "motion.mot" | null,
      "muscles": {"states": [{coord: value}], "coordinates": [coord, ...],
                  "forces": [{"q": {...}, "u": {...}, "activation": a}]} | null,
-     "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null}
+     "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null,
+     "inverse_dynamics": {"motion": "motion.mot", "times": [...]} | null}
 
 Answer (JSON, the last line of stdout): the coordinate names in mobility order; per state the mass matrix
 (``SimbodyMatterSubsystem.calcM``) and the inverse-dynamics generalized forces
@@ -151,6 +152,38 @@ def main():
                               "length": [m.getLength(state) for m in mu],
                               "speed": [m.getLengtheningSpeed(state) for m in mu]})
             out["forces"] = frows
+    if req.get("inverse_dynamics"):
+        # OpenSim's inverse dynamics along a .mot (degrees as its header says), the speeds
+        # and accelerations by OpenSim's GCV splines of the coordinates (as the ID tool)
+        idr = req["inverse_dynamics"]
+        state = model.initSystem()
+        fs = model.getForceSet()
+        for i in range(fs.getSize()):
+            fs.get(i).setAppliesForce(state, False)
+        storage = osim.Storage(idr["motion"])
+        if storage.isInDegrees():
+            model.getSimbodyEngine().convertDegreesToRadians(storage)
+        splines = osim.GCVSplineSet(5, storage)
+        solver = osim.InverseDynamicsSolver(model)
+        taus = []
+        for t in idr["times"]:
+            for k, n in enumerate(names):
+                c = cs.get(n)
+                c.setLocked(state, False)
+                f = splines.get(n) if splines.contains(n) else None
+                c.setValue(state, f.calcValue(osim.Vector(1, t)) if f else c.getDefaultValue(),
+                           False)
+                c.setSpeedValue(state, f.calcDerivative(osim.StdVectorInt([0]),
+                                                        osim.Vector(1, t)) if f else 0.0)
+            udot = osim.Vector(len(names), 0.0)
+            for k, n in enumerate(names):
+                f = splines.get(n) if splines.contains(n) else None
+                if f:
+                    udot.set(k, f.calcDerivative(osim.StdVectorInt([0, 0]), osim.Vector(1, t)))
+            model.realizeVelocity(state)
+            tau = solver.solve(state, udot)
+            taus.append([tau.get(i) for i in range(tau.size())])
+        out["inverse_dynamics"] = taus
     if req.get("table"):
         table = osim.TimeSeriesTable(req["table"])
         out["table_columns"] = list(table.getColumnLabels())

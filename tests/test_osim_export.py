@@ -278,3 +278,51 @@ def test_active_muscle_force_equals_fesmsk_kinematics_with_opensim_curves(export
           f"{worst_own:.2e} (active), {worst_total:.2e} (with the passive) F_max")
     assert worst < 1e-6
     assert worst_own < 5e-3          # the rounding of the paper's constants, nothing more
+
+
+def test_opensim_inverse_dynamics_on_a_fesmsk_motion_gives_the_crank_torque(exported,
+                                                                             tmp_path):
+    """A pedalling motion written as fesmsk writes motions (``write_mot``: degrees, .mot
+    coordinate names and signs), read back by OpenSim (Storage, GCV splines as its ID tool):
+    OpenSim's inverse dynamics mapped onto the crank (τ_crank = Jᵀ τ over the loop, Kane)
+    against fesmsk's reduced dynamics M_red(φ) φ̈ + h_red(φ, φ̇) within 2 % of its range
+    (issue 22). Analytic crank motion φ(t) = φ0 + ω t + A sin(2π f t)."""
+    from fesmsk.ergometers.dynamics import ReducedCycleDynamics
+    from fesmsk.io.opensim import write_mot
+    am, path = exported
+    m = am.model
+    t = np.linspace(0.0, 2.0, 201)
+    w, A, f = 4.0, 0.3, 0.7
+    phi = 0.2 + w * t + A * np.sin(2 * np.pi * f * t)
+    dphi = w + A * 2 * np.pi * f * np.cos(2 * np.pi * f * t)
+    ddphi = -A * (2 * np.pi * f) ** 2 * np.sin(2 * np.pi * f * t)
+    cols = {}
+    for p_ in phi:
+        q = am.q_from_reduced(p_)
+        for j in range(1, m.njoints):
+            cols.setdefault(m.names[j], []).append(q[m.joints[j].idx_q])
+    for k, v in am.locked_joints.items():
+        cols[k] = [v] * t.size
+    mot = write_mot(tmp_path / "motion.mot", t, {k: np.array(v) for k, v in cols.items()},
+                    angular=list(cols))
+    ts = t[20:-20:10]                     # away from the spline ends
+    out = _probe({"model": str(path), "inverse_dynamics": {"motion": str(mot),
+                                                          "times": ts.tolist()}})
+    rd = ReducedCycleDynamics(am)
+    M_red, h_red = rd.M(), rd.h()
+    by_name = {coordinate_name(m.names[j])[0]: j for j in range(1, m.njoints)}
+    crank_os, crank_fes = [], []
+    for tk, tau in zip(ts, out["inverse_dynamics"]):
+        i = int(round(tk / (t[1] - t[0])))
+        J = am.dq_dx(phi[i])
+        tau_fes_order = np.zeros(m.nv)
+        for n, val in zip(out["coordinates"], tau):
+            if n in by_name:
+                j = by_name[n]
+                tau_fes_order[m.joints[j].idx_v] = coordinate_name(m.names[j])[1] * val
+        crank_os.append(float(J @ tau_fes_order))
+        crank_fes.append(float(M_red(phi[i])) * ddphi[i] + float(h_red(phi[i], dphi[i])))
+    crank_os, crank_fes = np.array(crank_os), np.array(crank_fes)
+    err = np.max(np.abs(crank_os - crank_fes)) / np.ptp(crank_fes)
+    print(f"inverse dynamics on the motion: crank torque within {err:.2e} of its range")
+    assert err < 0.02
