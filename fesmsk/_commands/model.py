@@ -75,6 +75,25 @@ def register(subparsers) -> None:
             continue
         x._add_action(action)
     x.set_defaults(func=run_build, osim=True)
+    im = sub.add_parser("import-osim", help="an OpenSim leg model as a fesmsk muscle set and "
+                        "subject body (planar-leg subset)",
+                        description="Read FILE.osim (OpenSim 4; gait-model body and joint "
+                                    "names: pelvis, femur_r, tibia_r, calcn_r; hip_r, knee_r, "
+                                    "ankle_r, subtalar_r) and write DIR/muscles.yaml (a fesmsk "
+                                    "muscle set: Millard, Thelen and DeGrooteFregly muscles "
+                                    "with path, conditional and moving points), "
+                                    "DIR/subject.urdf (the sagittal body with the model's "
+                                    "femur and tibia lengths) and DIR/import.json (what was "
+                                    "carried and what not). What is not carried is printed "
+                                    "(docs/opensim.md).")
+    im.add_argument("file", type=input_path, help="the .osim file")
+    im.add_argument("--name", default=None, help="muscle-set name (default: the model's)")
+    im.add_argument("--height-m", type=float, default=1.80,
+                    help="stature of the body (default 1.80 m, the generic OpenSim subject)")
+    im.add_argument("--mass-kg", type=float, default=75.0, help="body mass (default 75 kg)")
+    im.add_argument("--sex", default="male", help="male or female (segment masses)")
+    im.add_argument("--out", required=True, help="output folder")
+    im.set_defaults(func=run_import)
 
     v = subparsers.add_parser("view", help="meshcat view of a built model or of a simulate / "
                                            "optimise result (127.0.0.1 only)",
@@ -136,6 +155,46 @@ def run_build(args) -> int:
     res.write(outs.tmp)
     out = outs.commit()
     report_model(res, out)
+    return 0
+
+
+def run_import(args) -> int:
+    """``fesmsk model import-osim``: muscles.yaml, subject.urdf and import.json."""
+    import numpy as np
+
+    from fesmsk.anthropometry import Subject, segment_table
+    from fesmsk.body import write_urdf
+    from fesmsk.io.atomic import write_json
+    from fesmsk.io.osim_import import import_osim, write_muscle_set
+    from fesmsk.io.outset import OutputSet
+    from fesmsk.muscles.musclesets import load_muscle_set
+
+    outs = OutputSet(args.out, "model import-osim")
+    doc, notes = import_osim(args.file, args.name)
+    doc["subject_height_m"] = float(args.height_m)
+    fr = doc["frames"]
+    lengths = {"thigh": float(fr["femur_length_m"]),
+               "shank": float(np.linalg.norm(fr["ankle_in_tibia_m"]))}
+    table = segment_table(Subject(height_m=args.height_m, mass_kg=args.mass_kg, sex=args.sex,
+                                  segment_lengths_m=lengths))
+    outs.begin()
+    ms_path = write_muscle_set(doc, outs.tmp / "muscles.yaml")
+    load_muscle_set(str(ms_path))              # the written set loads (InputError otherwise)
+    write_urdf(table, outs.tmp / "subject.urdf", name=doc["name"])
+    write_json(outs.tmp / "import.json", {
+        "format": "fesmsk-osim-import", "format_version": 1, "source": str(args.file),
+        "muscle_set": "muscles.yaml", "muscles": list(doc["muscles"]),
+        "segment_lengths_m": lengths, "not_carried": notes,
+        "body": {"height_m": args.height_m, "mass_kg": args.mass_kg, "sex": args.sex,
+                 "note": "segment masses and inertias from fesmsk's anthropometric table for "
+                         "this stature and mass (the .osim's bodies are not used)"}})
+    out = outs.commit()
+    print(f"imported {len(doc['muscles'])} muscles ({', '.join(doc['muscles'])}); femur "
+          f"{lengths['thigh']:.4f} m, tibia {lengths['shank']:.4f} m")
+    for n in notes:
+        print(f"not carried: {n}")
+    for f in ("muscles.yaml", "subject.urdf", "import.json"):
+        print(out / f)
     return 0
 
 
