@@ -5,7 +5,8 @@ steps, a different integrator and code path) for the predicted force, with and w
 delay; central finite differences of the kernel's own residuals for its forward
 sensitivities (∂r/∂p) and for its second-order sensitivities (∇²‖r‖²); the multiple-shooting
 transcription (:mod:`fesmsk.ocp.identification.transcription`, force nodes as decision
-variables, a different NLP) for the optimum of the same estimation problem.
+variables, a different NLP) for the optimum of the same estimation problem
+(tests/test_identification_transcription.py, with the other two transcriptions).
 """
 
 import dataclasses
@@ -17,7 +18,6 @@ import pytest
 from fesmsk.muscles.activation import ding2007 as d7
 from fesmsk.ocp.identification import kernel as K
 from fesmsk.ocp.identification import transcription as tr
-from fesmsk.ocp.identification.estimation import solve
 
 
 def _train(t0=0.3, n=17, pw=800e-6, t_end=1.6, phase=0.007, rate_hz=50.0, freq_hz=35.0):
@@ -106,40 +106,3 @@ def test_residual_model_hessian_equals_finite_differences_of_its_gradient():
     # relative to each entry's row/column scale (θ spans 1e-3 .. 4e3)
     s = np.sqrt(np.outer(np.abs(np.diag(H)), np.abs(np.diag(H))))
     assert np.max(np.abs(H - H_fd) / s) < 1e-5
-
-
-def test_kernel_and_multiple_shooting_reach_the_same_optimum():
-    # two transcriptions of one estimation problem; with fine substeps both integrate eq. 3 to
-    # ~1e-7 of the peak, so their optima coincide to well inside the parameters' CIs
-    rng = np.random.default_rng(3)
-    truth = dict(tau1_s=0.07, tau2_s=0.04, km=0.18)
-    grids = []
-    for j, a in enumerate([4000.0, 5000.0, 4500.0]):
-        trial = _train(phase=0.004 * (j + 1))
-        p = dataclasses.replace(d7.COELHO2025, a_scale_N_per_s=a, **truth)
-        sim = d7.simulate(trial.pulse_times_s, trial.pulse_widths_s, trial.time_s[-1], p,
-                          max_step_s=2e-4, t_eval_s=trial.time_s)
-        trial.torque_Nm = (-0.02 * np.interp(trial.time_s, sim.t, sim.force_N) + 0.3
-                           + 0.05 * rng.standard_normal(trial.time_s.size))
-        trial.trial_id = f"c{j}"
-        grids.append(tr.make_grid(trial, -0.02, 1.3 + 0.3 * j, d7.COELHO2025))
-    n = len(grids)
-    specs = [tr.ParamSpec("tau1_s", "s", 0.06, 0.005, 0.5, 0.1),
-             tr.ParamSpec("tau2_s", "s", 0.01, 0.0, 0.5, 0.1),
-             tr.ParamSpec("km", "1", 0.137, 0.005, 5.0, 0.1)]
-    specs += [tr.ParamSpec(f"a{j}", "N/s", 4500.0, 1.0, 1e5, 4500.0) for j in range(n)]
-    specs += [tr.ParamSpec(f"o{j}", "N·m", 0.0, -50.0, 50.0, 1.0) for j in range(n)]
-
-    def param_of(j, th):
-        return th[0], th[1], th[2], th[3 + j], th[3 + n + j]
-
-    y = np.concatenate([g.y for g in grids])
-    opts = {"ipopt.tol": 1e-12}
-    fk = solve(K.build_problem(grids, specs, param_of, n_sub=24, ipopt_options=opts), y)
-    fm = solve(tr.build_problem(grids, specs, param_of, n_sub=24, ipopt_options=opts), y)
-    se = np.array([e.se for e in fk.estimates])
-    assert np.max(np.abs(fk.values - fm.values) / se) < 0.01
-    assert fk.rmse == pytest.approx(fm.rmse, rel=1e-5)
-    # the covariance (observed information) agrees as well
-    assert np.allclose(fk.cov, fm.cov, rtol=2e-3, atol=0)
-    assert fk.cov_method == fm.cov_method == "observed information"

@@ -188,9 +188,9 @@ def test_trial_map_for_knee_torque_and_anthropometry_fallback():
     assert leg_lengths_of(meta) == pytest.approx((t.thigh_m, t.leg_m))
 
 
-def test_multiple_and_single_shooting_reach_the_same_optimum():
-    # two transcriptions of one estimation problem (rockit-style check): the multiple-shooting
-    # optimum (gaps closed) must be the single-shooting optimum
+def test_multiple_and_single_shooting_and_the_kernel_reach_the_same_optimum():
+    # three transcriptions of one estimation problem (rockit-style check): the multiple-shooting
+    # optimum (gaps closed) must be the single-shooting one and the kernel's
     from fesmsk.ocp.identification.estimation import solve
     grids = _exact_grids({"tau1": 0.07, "tau2": 0.04, "km": 0.18, "a": [4000.0, 5000.0, 4500.0]})
     rng = np.random.default_rng(5)
@@ -211,6 +211,19 @@ def test_multiple_and_single_shooting_reach_the_same_optimum():
             for m in ("multiple_shooting", "single_shooting")]
     assert fits[0].values == pytest.approx(fits[1].values, rel=1e-6)
     assert fits[0].rmse == pytest.approx(fits[1].rmse, rel=1e-9)
+    # the identification's own transcription (fesmsk.ocp.identification.kernel: merged
+    # pulse/sample grid, forward sensitivities, Gauss-Newton then exact Hessian) integrates on
+    # another grid; with fine substeps both integrate eq. 3 to ~1e-7 of the peak, so the
+    # optima and the observed-information covariances coincide to well inside the CIs
+    from fesmsk.ocp.identification import kernel
+    opts = {"ipopt.tol": 1e-12}
+    fk = solve(kernel.build_problem(grids, specs, param_of, n_sub=24, ipopt_options=opts), y)
+    fm = solve(tr.build_problem(grids, specs, param_of, n_sub=24, ipopt_options=opts), y)
+    se = np.array([e.se for e in fk.estimates])
+    assert np.max(np.abs(fk.values - fm.values) / se) < 0.01
+    assert fk.rmse == pytest.approx(fm.rmse, rel=1e-5)
+    assert np.allclose(fk.cov, fm.cov, rtol=2e-3, atol=0)
+    assert fk.cov_method == fm.cov_method == "observed information"
 
 
 @pytest.mark.parametrize("level", [0.90, 0.95])
