@@ -199,6 +199,24 @@ def test_simulate_rerun_reproduces(tmp_path, capsys):
     assert manifest["command"] == "simulate" and "spec.json" in manifest["files"]
 
 
+def test_simulate_spec_records_the_gains_it_used(tmp_path):
+    """spec.json of `simulate --controller pi` names the gains, sample time and braking gain
+    of the verified QHG-PI (Ramos 2017 Table 5.3: kp 0.35, ki 0.31, braking 0.59, read from
+    models/controllers here) instead of leaving them unset, and rerunning it reproduces."""
+    from fesmsk.params import load_yaml
+    qhg = load_yaml("controllers/ramos2017_cycling.yaml")["controllers"]["qhg-pi"]
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["simulate", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 "--duration-s", "1.0", "--cadence-rpm", "35", "--controller", "pi",
+                 "--no-progress", "--out", str(a)]) == 0
+    c = read_spec(a / "spec.json").controller
+    assert (c.kp, c.ki, c.braking_gain) == (qhg["kp"], qhg["ki"], qhg["braking_gain"])
+    assert c.ts_s == pytest.approx(0.02)
+    assert main(["run", str(a / "spec.json"), "--out", str(b), "--no-progress"]) == 0
+    assert _numbers(a / "trajectory.csv") == _numbers(b / "trajectory.csv")
+    assert (b / "spec.json").read_text() == (a / "spec.json").read_text()
+
+
 def test_edited_spec_is_a_variant(tmp_path):
     """Editing one field of spec.json and running it changes exactly that."""
     a, b = tmp_path / "a", tmp_path / "b"

@@ -308,10 +308,38 @@ class CyclingResult:
         return out
 
 
+def filled_controller(ctrl, program):
+    """``ctrl`` with the values the run actually used written into its unset fields: the
+    sample time, the braking gain and, for a PI / PID / oscillator law built from the
+    family's verified configuration or the law's defaults, kp, ki (kd, a_c1). Running the
+    filled spec builds the same controller (given gains replace the preset's, and they are
+    the preset's); a named ``preset`` or ``tuned`` gains stay as they were (they already
+    name their values)."""
+    law = program.controller.law
+    fill = {}
+    if ctrl.ts_s is None and getattr(law, "ts_s", None) is not None:
+        fill["ts_s"] = float(law.ts_s)
+    if ctrl.preset is None and ctrl.tuned is None:
+        layer = getattr(program.controller, "layer", None)
+        if ctrl.braking_gain is None and layer is not None:
+            fill["braking_gain"] = float(layer.braking_gain)
+        gains = getattr(law, "gains", None)
+        if gains is not None and ctrl.kind in ("pi", "pid", "oscillator"):
+            for k in ("kp", "ki") + (("kd",) if ctrl.kind == "pid" else ()):
+                if getattr(ctrl, k) is None:
+                    fill[k] = float(getattr(gains, k))
+            if ctrl.kind == "oscillator" and ctrl.a_c1_rad_s is None:
+                fill["a_c1_rad_s"] = float(law.a_c1)
+    return dataclasses.replace(ctrl, **fill) if fill else ctrl
+
+
 def run_cycling(run, progress: bool = False) -> CyclingResult:
-    """Simulate a :class:`CyclingRun` (resolved: its duration filled in)."""
+    """Simulate a :class:`CyclingRun`; the result's spec is resolved: its duration and the
+    controller's effective gains, sample time and braking gain filled in
+    (:func:`filled_controller`)."""
     from fesmsk.sim import simulate  # noqa: PLC0415
     run = run.resolved()
     plant, subj, program, opts, dist = build_cycling_run(run)
     traj = simulate(plant, program, opts, progress=progress)
+    run = dataclasses.replace(run, controller=filled_controller(run.controller, program))
     return CyclingResult(run, plant, program, traj, subj, dist)
