@@ -34,6 +34,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
+from fesmsk.ergometers.kind import Ergometer
 from fesmsk._backend import is_symbolic
 from fesmsk.errors import InputError
 from fesmsk.ergometers import _visuals as vis
@@ -62,7 +63,7 @@ class LegGeometry:
 class AssembledModel:
     """Body + ergometer: open-tree model, visuals, loops and the reduced-coordinate map."""
 
-    kind: str
+    kind: Ergometer
     model: pin.Model
     visual_model: pin.GeometryModel
     loops: tuple
@@ -286,7 +287,7 @@ def build_cycle_model(table, geometry: CycleGeometry, check: bool = True) -> Ass
     model.gravity.linear = np.array([0.0, -9.81, 0.0])
     loops = tuple(LoopClosure(f"pedal_{s}", model, f"{contact}_{s}", f"crank_pedal_{s}", "point")
                   for s in SIDES)
-    return AssembledModel(kind="cycle", model=model, visual_model=visual, loops=loops,
+    return AssembledModel(kind=Ergometer.CYCLE, model=model, visual_model=visual, loops=loops,
                           constraint_models=[lp.rigid_constraint_model() for lp in loops],
                           geometry=g, table=table, leg=leg,
                           locked_joints={f"ankle_dorsiflexion_{s}": g.ankle_dorsiflexion_rad
@@ -381,7 +382,7 @@ def build_rowing_model(table, geometry: RowingGeometry, check: bool = True) -> A
     model.gravity.linear = np.array([0.0, -9.81, 0.0])
     loops = tuple(LoopClosure(f"foot_{s}", model, f"ankle_{s}", f"stretcher_{s}", "weld")
                   for s in SIDES)
-    return AssembledModel(kind="rowing", model=model, visual_model=visual, loops=loops,
+    return AssembledModel(kind=Ergometer.ROWING, model=model, visual_model=visual, loops=loops,
                           constraint_models=[lp.rigid_constraint_model() for lp in loops],
                           geometry=g, table=table, leg=leg, reduced_coordinate="seat_slide")
 

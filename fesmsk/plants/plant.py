@@ -34,6 +34,7 @@ from typing import Mapping
 import casadi as ca
 import numpy as np
 
+from fesmsk.ergometers.kind import Ergometer
 from fesmsk.errors import InputError
 
 __all__ = ["Plant"]
@@ -70,10 +71,11 @@ class Plant:
     rest_state: np.ndarray = None                       # x of the resting plant (default 0)
     muscle_layer: object = None                         # MuscleLayer of Hill plants (energetics)
     coordinate: str = "crank"                           # the mechanism's coordinate state
-    kind: str = "cycling"                               # 'cycling' | 'rowing'
+    kind: Ergometer = Ergometer.CYCLE                   # the ergometer (one name everywhere)
     constants: Mapping = field(default_factory=dict)    # named scalars of the build (SI)
 
     def __post_init__(self):
+        object.__setattr__(self, "kind", Ergometer.of(self.kind))
         object.__setattr__(self, "functions", _frozen(self.functions))
         object.__setattr__(self, "channels", _frozen(self.channels))
         object.__setattr__(self, "locked_joints", _frozen(self.locked_joints))

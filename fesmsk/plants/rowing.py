@@ -40,6 +40,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from fesmsk.ergometers.kind import Ergometer
 from fesmsk._backend import ops
 from fesmsk.ergometers.rowing_drivetrain import WINTER_FOREARM_HAND_MASS_FRACTION
 from fesmsk.muscles import curves
@@ -260,7 +261,7 @@ def compile_rowing(spec: RowingPlantSpec) -> Plant:
         ding=tuple(m.ding for m in ms), reference_force_N=tuple(fr for fr, _ in refs),
         assembled=asm, joint_names=ROWING_JOINTS, locked_joints={}, muscle_layer=layer,
         input_scale=np.array([a_ref for _, a_ref in refs] + [100.0]), rest_state=rest,
-        coordinate="seat", kind="rowing",
+        coordinate="seat", kind=Ergometer.ROWING,
         constants={"handle_mass_kg": m_h, "arm_reach_m": reach, "trunk_m": trunk_m,
                    "handle_front_x_m": front, "seat_min_m": g.seat_min_m, "seat_max_m": g.seat_max_m})
 

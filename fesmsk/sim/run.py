@@ -178,7 +178,7 @@ def _trajectory(plant, controller, o, rec, plog) -> Trajectory:
         reference_rad_s=_reference(controller, o, t),
         muscles=plant.muscles, channels=channels, joint_names=plant.joint_names,
         locked_joints=dict(plant.locked_joints), pulses=pl)
-    if getattr(plant, "kind", "cycling") == "rowing":
+    if getattr(plant, "kind", "cycle") == "rowing":
         from fesmsk.sim.rowing_metrics import rowing_metrics  # noqa: PLC0415
         metrics = rowing_metrics(traj, o, controller, plant)
     else:
