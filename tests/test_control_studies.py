@@ -16,12 +16,18 @@ _spec.loader.exec_module(cs)
 
 def test_case_matrix_covers_heights_and_disturbances():
     cases = cs.ramos_cases()
-    every = [c for c in cs.RAMOS_CONTROLLERS if c[3]]
+    every = [c for c in cs.RAMOS_CONTROLLERS if c[4]]
     n = len(every) * 3 * 4 + (len(cs.RAMOS_CONTROLLERS) - len(every)) * 4
     assert len(cases) == n
     metas = {(m["controller"], m["height_m"], m["disturbance"]) for m, _ in cases}
     assert len(metas) == n                                   # no duplicate run
-    assert all("--reference-profile" in a and "ramos2017" in a for _, a in cases)
+    assert all(r.reference.profile == "ramos2017" for _, r in cases)
+    # the tables' command column builds the same spec through the CLI
+    from fesmsk._commands._specs import cycling_run
+    from fesmsk.cli import build_parser
+    m, r = next(c for c in cases if c[0]["disturbance"] == "load")
+    argv = cs.command_of(r).split()[1:]
+    assert cycling_run(build_parser().parse_args([*argv, "--out", "x"])) == r
 
 
 def test_table_1_joins_ramos_values_with_the_matching_runs():
@@ -43,15 +49,21 @@ def test_table_1_joins_ramos_values_with_the_matching_runs():
 def test_run_case_metrics_match_its_trace_and_failures_are_rows():
     import numpy as np
 
-    res = cs.run_case("--height-m 1.75 --mass-kg 70 --sex male --controller pi "
-                      "--cadence-rpm 35 --duration-s 4".split())
+    from fesmsk.studies.specs import ControllerSpec, CyclingRun, ReferenceSpec, SubjectSpec
+    run = CyclingRun(subject=SubjectSpec(height_m=1.75, mass_kg=70.0, sex="male"),
+                     reference=ReferenceSpec(cadence_rpm=35.0),
+                     controller=ControllerSpec(law="pi"), duration_s=4.0)
+    res = cs.run_case(run)
     assert res["error"] == ""
     tr = res["_trace"]
     t, rpm = np.array(tr["t_s"]), np.array(tr["rpm"])
     assert math.isfinite(res["t1_rmse_rad_s"]) and 25.0 < np.mean(rpm[t > 2.0]) < 45.0
-    bad = cs.run_case("--height-m 9 --mass-kg 70 --sex male --controller pi "
-                      "--cadence-rpm 35 --duration-s 4".split())
-    assert bad["error"] and "height" in bad["error"].lower()
+    # a failure inside the run is a row: a seat too far for the legs (Jafari eq. 20)
+    import dataclasses
+
+    from fesmsk.studies.specs import CycleSpec
+    bad = cs.run_case(dataclasses.replace(run, ergometer=CycleSpec(seat_x_m=1.2)))
+    assert "hip_to_pedal_m" in bad["error"]
 
 
 def test_rothe_rows_score_each_step_on_its_last_five_seconds():

@@ -40,21 +40,21 @@ from pathlib import Path
 
 import numpy as np
 
-#: (label, Ramos's class, simulate arguments, all heights?) of the Ramos study
+#: (label, Ramos's class, controller preset, channels, all heights?) of the Ramos study
 RAMOS_CONTROLLERS = (
-    ("QH-PI 2", "PI", "--controller-preset qh-pi2 --channels QH", False),
-    ("QHG-PI", "PI", "--controller-preset qhg-pi", True),
-    ("QHG-PID", "PID", "--controller-preset qhg-pid", False),
-    ("QHG-PI+OSC", "PI+OSC", "--controller-preset qhg-pi-osc", True),
-    ("QHG-PI+OSC (crank FSC)", "PI+OSC", "--controller-preset qhg-pi-osc-crank", True),
-    ("QHG-Fuzzy", "FLC", "--controller-preset qhg-fuzzy", True),
-    ("QHG-Fuzzy (GA-tuned)", "FLC", "--controller-preset qhg-fuzzy-tuned", True),
-    ("QHG-Fuzzy-PI (fesmsk)", "FLC", "--controller-preset qhg-fuzzy-pi", True),
+    ("QH-PI 2", "PI", "qh-pi2", "QH", False),
+    ("QHG-PI", "PI", "qhg-pi", "QHG", True),
+    ("QHG-PID", "PID", "qhg-pid", "QHG", False),
+    ("QHG-PI+OSC", "PI+OSC", "qhg-pi-osc", "QHG", True),
+    ("QHG-PI+OSC (crank FSC)", "PI+OSC", "qhg-pi-osc-crank", "QHG", True),
+    ("QHG-Fuzzy", "FLC", "qhg-fuzzy", "QHG", True),
+    ("QHG-Fuzzy (GA-tuned)", "FLC", "qhg-fuzzy-tuned", "QHG", True),
+    ("QHG-Fuzzy-PI (fesmsk)", "FLC", "qhg-fuzzy-pi", "QHG", True),
 )
 HEIGHTS_M = (1.70, 1.80, 1.90)
-#: (label, arguments) of the disturbances (Ramos sec. 5.3.5-5.3.7)
-DISTURBANCES = (("none", ""), ("noise", "--disturbance noise=5"),
-                ("load", "--disturbance load=2"), ("fatigue", "--disturbance fatigue=ramos2017"))
+#: (label, disturbance item of CyclingRun) of the disturbances (Ramos sec. 5.3.5-5.3.7)
+DISTURBANCES = (("none", None), ("noise", "noise=5"), ("load", "load=2"),
+                ("fatigue", "fatigue=ramos2017"))
 #: Ramos 2017 Table 1 (Portuguese summary): RMSE (rad/s) at 300°/s (t2), PI / PI+OSC / FLC
 RAMOS_TABLE_1 = {("none", 1.70): (0.3272, 0.4460, 0.2542),
                  ("none", 1.80): (0.1485, 0.1423, 0.1795),
@@ -64,22 +64,41 @@ RAMOS_TABLE_1 = {("none", 1.70): (0.3272, 0.4460, 0.2542),
                  ("noise", 1.90): (0.2862, 0.2561, 0.1386)}
 #: the controller of each class in the Table 1 comparison (Ramos's QHG controllers)
 TABLE_1_ROWS = {"PI": "QHG-PI", "PI+OSC": "QHG-PI+OSC", "FLC": "QHG-Fuzzy"}
-SUBJECT = "--mass-kg 75 --sex male"
+def command_of(run) -> str:
+    """The ``fesmsk simulate`` command line equivalent to ``run`` (for the tables' readers;
+    the pipeline runs the spec itself)."""
+    c, sub, ref = run.controller, run.subject, run.reference
+    parts = ["fesmsk", "simulate", "--height-m", f"{sub.height_m:.2f}", "--mass-kg",
+             f"{sub.mass_kg:g}", "--sex", sub.sex, "--reference-profile", ref.profile]
+    parts += (["--controller-preset", c.preset] if c.preset else ["--controller", c.law])
+    if c.channels != "QHG":
+        parts += ["--channels", c.channels]
+    if c.sensor != "ideal":
+        parts += ["--sensor", c.sensor]
+    for d in run.disturbances:
+        parts += ["--disturbance", d]
+    return shlex.join(parts)
 
 
-def run_case(argv: list[str]) -> dict:
-    """Metrics of one ``fesmsk simulate`` run given by its arguments (no files written)."""
-    from fesmsk._commands.simulate import build_run
-    from fesmsk.cli import build_parser
+def ramos_run(height_m: float, preset: str, channels: str = "QHG", disturbance=None):
+    """The :class:`~fesmsk.studies.specs.CyclingRun` of one Ramos 2017 case (75 kg male)."""
+    from fesmsk.studies.specs import ControllerSpec, CyclingRun, ReferenceSpec, SubjectSpec
+    return CyclingRun(subject=SubjectSpec(height_m=height_m, mass_kg=75.0, sex="male"),
+                      reference=ReferenceSpec(profile="ramos2017"),
+                      controller=ControllerSpec(preset=preset, channels=channels),
+                      disturbances=(disturbance,) if disturbance else ())
+
+
+def run_case(run) -> dict:
+    """Metrics of one :class:`~fesmsk.studies.specs.CyclingRun` (in memory, no files)."""
     from fesmsk.errors import FesmskError
     from fesmsk.sim import simulate
 
     t0 = time.perf_counter()
     try:
-        args = build_parser().parse_args(["simulate", *argv, "--out", "unused"])
-        plant, _, program, opts, _ = build_run(args)
+        plant, _, program, opts, _ = run.resolved().build()
         tr = simulate(plant, program, opts)
-    except (FesmskError, SystemExit) as exc:
+    except FesmskError as exc:
         return {"error": str(exc) or type(exc).__name__, "wall_s": time.perf_counter() - t0}
     m = tr.metrics
     out = {"wall_s": time.perf_counter() - t0, "rise_time_s": m.get("rise_time_s"),
@@ -98,33 +117,32 @@ def run_case(argv: list[str]) -> dict:
     return out
 
 
-def _map(cases: list[tuple[dict, list[str]]], workers, scheduler, label: str) -> list[dict]:
+def _map(cases: list, workers, scheduler, label: str) -> list[dict]:
     from tqdm import tqdm
 
     from fesmsk.parallel import TaskRunner
 
     bar = tqdm(total=len(cases), desc=label, unit="run", leave=False)
     with TaskRunner(workers, scheduler) as runner:
-        outs = runner.map(run_case, [(argv,) for _, argv in cases], on_done=lambda: bar.update(1))
+        outs = runner.map(run_case, [(run,) for _, run in cases], on_done=lambda: bar.update(1))
     bar.close()
-    return [{**meta, "command": shlex.join(argv), **res} for (meta, argv), res in zip(cases, outs)]
+    return [{**meta, "command": command_of(run), **res} for (meta, run), res in zip(cases, outs)]
 
 
 # ----------------------------------------------------------------------------- Ramos 2017
-def ramos_cases(quick: bool = False) -> list[tuple[dict, list[str]]]:
+def ramos_cases(quick: bool = False) -> list[tuple[dict, object]]:
+    """(metadata, CyclingRun) of every Ramos 2017 case."""
     ctrls = RAMOS_CONTROLLERS
     heights, dists = HEIGHTS_M, DISTURBANCES
     if quick:
         ctrls = tuple(c for c in ctrls if c[0] in ("QHG-PI", "QHG-Fuzzy"))
         heights, dists = (1.80,), DISTURBANCES[:2]
     cases = []
-    for label, cls, argv, every_height in ctrls:
+    for label, cls, preset, channels, every_height in ctrls:
         for h in (heights if every_height else tuple(x for x in heights if x == 1.80)):
-            for dname, dargv in dists:
-                a = (f"--height-m {h:.2f} {SUBJECT} --reference-profile ramos2017 {argv} "
-                     f"{dargv}").split()
+            for dname, dist in dists:
                 cases.append(({"controller": label, "class": cls, "height_m": h,
-                               "disturbance": dname}, a))
+                               "disturbance": dname}, ramos_run(h, preset, channels, dist)))
     return cases
 
 
@@ -246,9 +264,11 @@ def main(argv=None) -> int:
         write_csv(out / "abdulla.csv", rows)
         summary["abdulla"] = rows
     if a.study in ("all", "rothe"):
-        argv_r = ("--height-m 1.80 --mass-kg 75 --sex male --controller rst --sensor rothe "
-                  "--channels QHG --reference-profile rothe2001-staircase").split()
-        res = run_case(argv_r)
+        from fesmsk.studies.specs import ControllerSpec, CyclingRun, ReferenceSpec, SubjectSpec
+        run_r = CyclingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
+                           reference=ReferenceSpec(profile="rothe2001-staircase"),
+                           controller=ControllerSpec(law="rst", sensor="rothe", channels="QHG"))
+        res = run_case(run_r)
         if res["error"]:
             summary["rothe"] = {"error": res["error"]}
         else:
@@ -256,7 +276,7 @@ def main(argv=None) -> int:
             write_csv(out / "rothe.csv", rows)
             plot_trace(res["_trace"], out / "rothe_staircase.png",
                        "Rothe 2001 staircase, RST on fesmsk's plant (Rothe encoder, T_s 0.1 s)")
-            summary["rothe"] = {"command": shlex.join(argv_r), "steps": rows,
+            summary["rothe"] = {"command": command_of(run_r), "steps": rows,
                                 "wall_s": res["wall_s"]}
     summary["wall_s"] = time.perf_counter() - t0
     write_json(out / "summary.json", summary)
