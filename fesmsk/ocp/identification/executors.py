@@ -19,14 +19,12 @@ loopback nor TLS gets a warning, because anyone who can reach it can run code on
 
 from __future__ import annotations
 
-import os
 import signal
 import sys
 import threading
 import time
 from dataclasses import dataclass
 
-from fesmsk.errors import InputError
 
 #: seconds the subjects in flight get to finish after a first Ctrl-C
 GRACE_S = 7.0
@@ -133,18 +131,12 @@ def run_tasks(items, submit, capacity: int, on_done, on_stopped, kill=None,
 # ----------------------------------------------------------------------------- local pool
 
 def pool(workers: int):
-    """(executor, kill) of a local process pool whose workers die with this process."""
-    from concurrent.futures import ProcessPoolExecutor  # noqa: PLC0415
-    from fesmsk.lifecycle import pool_worker_init  # noqa: PLC0415
-
-    ex = ProcessPoolExecutor(max_workers=workers, initializer=pool_worker_init,
-                             initargs=(os.getpid(),))
-
-    def kill():
-        for p in list(getattr(ex, "_processes", {}).values()):
-            if p.is_alive():
-                p.terminate()
-    return ex, kill
+    """(executor, kill) of a local process pool whose workers die with this process: the
+    pool of :class:`fesmsk.parallel.TaskRunner` (workers forked with SIGINT blocked), and its
+    kill (terminate the workers, drop the queue)."""
+    from fesmsk.parallel import _kill_pool, _started_pool  # noqa: PLC0415
+    ex = _started_pool(workers)
+    return ex, lambda: _kill_pool(ex)
 
 
 # ----------------------------------------------------------------------------------- Dask
