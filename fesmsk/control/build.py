@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 
 from fesmsk.control.fsc import FiniteStateLayer, WindowedController
-from fesmsk.control.pid import PIDGains
+from fesmsk.control.pid import RAMOS2017_GAINS, PIDGains
 from fesmsk.control.sensors import IdealSensor
 from fesmsk.control.stimulation import ClosedLoop
 from fesmsk.control.stimulator import Stimulator
@@ -82,8 +82,9 @@ def make_law(kind: str, ts_s: float = 0.02, **p):
     if kind == "open":
         from fesmsk.control.laws import OpenLaw  # noqa: PLC0415
         return OpenLaw(p.get("intensity", 0.6), ts_s)
-    gains = PIDGains(p.get("kp", 0.35), p.get("ki", 0.31), p.get("kd", 0.0) if kind == "pid"
-                     else 0.0, p.get("source", "user"))
+    default = RAMOS2017_GAINS["qhg-pi"]           # the law's default gains: Table 5.3 QHG-PI
+    gains = PIDGains(p.get("kp", default.kp), p.get("ki", default.ki),
+                     p.get("kd", 0.0) if kind == "pid" else 0.0, p.get("source", "user"))
     if kind in ("pi", "pid"):
         from fesmsk.control.laws import PIDLaw  # noqa: PLC0415
         return PIDLaw(gains, ts_s, braking=p.get("braking", False),

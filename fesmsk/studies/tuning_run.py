@@ -19,10 +19,22 @@ from fesmsk.errors import InputError
 
 #: law options of a preset that the GA keeps (not tuned)
 PRESET_FIXED = ("braking_channels", "incremental", "output_gain", "fsc_phase", "c2_start")
-#: the controller defaults a seed individual takes for gains the run does not give (Ramos
-#: 2017 Table 5.3 QHG-PI/PID/oscillator, fesmsk's fuzzy and RST defaults)
-SEED_DEFAULTS = {"kp": 0.35, "ki": 0.31, "kd": 0.07, "a_c1_rad_s": 1.42, "g_e": 1.3,
-                 "g_de": 0.022, "damping": 1.0, "rise_time_s": 5.0}
+def _seed_defaults() -> dict:
+    """The controller defaults a seed individual takes for gains the run does not give: the
+    laws' own (Ramos 2017 Table 5.3 QHG-PI kp, ki; QHG-PID kd; the oscillator's a_c1) and
+    fesmsk's fuzzy and RST defaults."""
+    import inspect  # noqa: PLC0415
+
+    from fesmsk.control.fuzzy import RAMOS2017_G_DE, RAMOS2017_G_E  # noqa: PLC0415
+    from fesmsk.control.oscillator import RAMOS2017_A_C1  # noqa: PLC0415
+    from fesmsk.control.pid import RAMOS2017_GAINS  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import DEFAULT_KD  # noqa: PLC0415
+    from fesmsk.studies.rst_design import rst_law_for_plant  # noqa: PLC0415
+    qhg = RAMOS2017_GAINS["qhg-pi"]
+    rst = inspect.signature(rst_law_for_plant).parameters
+    return {"kp": qhg.kp, "ki": qhg.ki, "kd": DEFAULT_KD, "a_c1_rad_s": RAMOS2017_A_C1,
+            "g_e": RAMOS2017_G_E, "g_de": RAMOS2017_G_DE,
+            "damping": rst["damping"].default, "rise_time_s": rst["rise_time_s"].default}
 
 
 def candidate(run, tuned: dict):
@@ -65,7 +77,7 @@ def current_x(space, ctrl, plant):
     from fesmsk.control.build import rothe_windows  # noqa: PLC0415
     from fesmsk.studies.cycling_run import DEFAULT_BRAKING_GAIN  # noqa: PLC0415
 
-    defaults = {**SEED_DEFAULTS, "intensity": ctrl.intensity,
+    defaults = {**_seed_defaults(), "intensity": ctrl.intensity,
                 "braking_gain": DEFAULT_BRAKING_GAIN if ctrl.braking_gain is None
                 else ctrl.braking_gain}
     given = {"kp": ctrl.kp, "ki": ctrl.ki, "kd": ctrl.kd, "a_c1_rad_s": ctrl.a_c1_rad_s}
