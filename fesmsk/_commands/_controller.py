@@ -109,10 +109,6 @@ def load_gains(path) -> dict:
         raise InputError("--gains", str(path), f"a readable YAML file ({why})") from None
     if not isinstance(tuned, dict):
         raise InputError("--gains", str(path), "a YAML mapping (fesmsk tune best.yaml)")
-    from fesmsk.studies.specs import TUNED_KEYS, check_tuned  # noqa: PLC0415
-    unknown = sorted(set(map(str, tuned)) - set(TUNED_KEYS))
-    if unknown:
-        raise InputError(f"--gains {path}", unknown[0], f"unknown key (keys of a fesmsk tune "
-                         f"best.yaml: {', '.join(TUNED_KEYS)})")
-    check_tuned(tuned, f"--gains {path}")
+    from fesmsk.studies.specs import check_tuned  # noqa: PLC0415
+    check_tuned(tuned, f"--gains {path}")        # unknown keys included, one message
     return tuned

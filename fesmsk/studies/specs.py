@@ -77,8 +77,8 @@ def check_tuned(tuned, field: str = "tuned") -> None:
         raise InputError(field, tuned, "must be a mapping")
     unknown = sorted(set(map(str, tuned)) - set(TUNED_KEYS))
     if unknown:
-        raise InputError(f"{field}.{unknown[0]}", tuned[unknown[0]], "is not a key of a "
-                         f"tuned controller (keys: {', '.join(TUNED_KEYS)})")
+        raise InputError(field, unknown[0], f"unknown key (keys of a fesmsk tune best.yaml: "
+                         f"{', '.join(TUNED_KEYS)})")
     for k, (lo, hi) in TUNED_NUMBERS.items():
         if k in tuned:
             v = tuned[k]
