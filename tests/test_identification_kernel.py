@@ -106,3 +106,31 @@ def test_residual_model_hessian_equals_finite_differences_of_its_gradient():
     # relative to each entry's row/column scale (θ spans 1e-3 .. 4e3)
     s = np.sqrt(np.outer(np.abs(np.diag(H)), np.abs(np.diag(H))))
     assert np.max(np.abs(H - H_fd) / s) < 1e-5
+
+
+def test_a_ctrl_c_inside_an_ipopt_callback_interrupts_the_fit():
+    """A KeyboardInterrupt raised while IPOPT is in one of the kernel's Python callbacks must
+    not be swallowed as an evaluation error (CasADi's behaviour): the fit stops at once and
+    the interrupt reaches the caller (the identify command's Ctrl-C and grace alarm rely on
+    it). Run in a subprocess: the SIGINT goes to that process only."""
+    import subprocess
+    import sys
+    code = """
+import os, signal, threading, time
+from fesmsk._paths import models_dir
+from fesmsk.io.isometric import load_subject
+from fesmsk.ocp.identification import identify_subject
+data = load_subject(models_dir() / "example_data" / "S001")
+threading.Thread(target=lambda: (time.sleep(1.0), os.kill(os.getpid(), signal.SIGINT)),
+                 daemon=True).start()
+t0 = time.perf_counter()
+try:
+    identify_subject(data)
+    print("FINISHED", time.perf_counter() - t0)
+except KeyboardInterrupt:
+    print("INTERRUPTED", time.perf_counter() - t0)
+"""
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120, env={**__import__("os").environ, "FESMSK_CODEGEN": "off"})
+    word, secs = r.stdout.split()[-2:]
+    assert word == "INTERRUPTED" and float(secs) < 3.0, r.stdout + r.stderr[-2000:]

@@ -108,6 +108,10 @@ def solve(problem, y: np.ndarray, level: float = 0.95, what: str = "identificati
     if warm is not None:
         kw = {"x0": warm["x"], "lam_x0": warm["lam_x"], "lam_g0": warm["lam_g"]}
     sol = problem.solver(lbx=problem.lbx, ubx=problem.ubx, lbg=0, ubg=0, **kw)
+    pending = getattr(problem.solver, "_fesmsk_interrupt", None)
+    if pending and pending["exc"] is not None:   # an interrupt inside a callback (kernel)
+        exc, pending["exc"] = pending["exc"], None
+        raise exc
     status, iterations = checked_status(problem.solver, what)
     raw = {"x": np.asarray(sol["x"]).ravel(), "lam_x": np.asarray(sol["lam_x"]).ravel(),
            "lam_g": np.asarray(sol["lam_g"]).ravel()}

@@ -400,12 +400,31 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
         Jz = J * scale
         return [np.triu(lam_f.item() * 2.0 * w * (Jz.T @ Jz))]
 
-    cbs = [_Callback("identification_f", f_of, [dense(npar, 1)], [dense(1, 1)],
-                     grad=lambda zz: grad_of(zz, None)[1]),
-           _Callback("nlp_grad_f", grad_of, [dense(npar, 1), e0], [dense(1, 1),
-                                                                   dense(npar, 1)]),
-           _Callback("nlp_hess_l", hess_of, [dense(npar, 1), e0, dense(1, 1), e0],
-                     [ca.Sparsity.upper(npar)])]
+    # a KeyboardInterrupt (Ctrl-C, or the identify command's grace alarm) raised inside a
+    # callback would be swallowed by CasADi as an evaluation error and IPOPT would go on: it
+    # is kept here, every later evaluation returns NaN (IPOPT stops at once), and
+    # estimation.solve raises it after the solver returns
+    interrupt: dict = {"exc": None}
+
+    def guarded(fn, n_out_shapes):
+        def g(*args):
+            if interrupt["exc"] is None:
+                try:
+                    return fn(*args)
+                except Exception:
+                    raise
+                except BaseException as exc:    # KeyboardInterrupt, SystemExit
+                    interrupt["exc"] = exc
+            return [np.full(sh, np.nan) for sh in n_out_shapes]
+        return g
+
+    grad_only = guarded(lambda zz: [grad_of(zz, None)[1]], [(npar,)])
+    cbs = [_Callback("identification_f", guarded(f_of, [(1, 1)]), [dense(npar, 1)],
+                     [dense(1, 1)], grad=lambda zz: grad_only(zz)[0]),
+           _Callback("nlp_grad_f", guarded(grad_of, [(1, 1), (npar, 1)]),
+                     [dense(npar, 1), e0], [dense(1, 1), dense(npar, 1)]),
+           _Callback("nlp_hess_l", guarded(hess_of, [(npar, npar)]),
+                     [dense(npar, 1), e0, dense(1, 1), e0], [ca.Sparsity.upper(npar)])]
     z = ca.MX.sym("z", npar)
     # adaptive barrier update: same optimum, fewer iterations than the monotone default on
     # these least-squares problems
@@ -414,6 +433,7 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
     opts.update(ipopt_options or {})
     solver = ca.nlpsol("identification", "ipopt", {"x": z, "f": cbs[0](z)}, opts)
     solver._fesmsk_keep = (cbs, model)        # the callbacks must outlive the solver
+    solver._fesmsk_interrupt = interrupt
     return tr.Problem(specs, solver, np.array([s.guess / s.scale for s in specs]),
                       np.array([s.lower / s.scale for s in specs]),
                       np.array([s.upper / s.scale for s in specs]), npar,
