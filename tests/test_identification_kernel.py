@@ -130,7 +130,9 @@ try:
 except KeyboardInterrupt:
     print("INTERRUPTED", time.perf_counter() - t0)
 """
+    from _signals import from_a_terminal
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                       timeout=120, env={**__import__("os").environ, "FESMSK_CODEGEN": "off"})
+                       timeout=120, env={**__import__("os").environ, "FESMSK_CODEGEN": "off"},
+                       preexec_fn=from_a_terminal)
     word, secs = r.stdout.split()[-2:]
     assert word == "INTERRUPTED" and float(secs) < 3.0, r.stdout + r.stderr[-2000:]

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import psutil
 import pytest
+from _signals import from_a_terminal
 
 from fesmsk.cli import main
 from fesmsk.ocp.identification.batch import run_batch
@@ -40,7 +41,7 @@ def _identify(data, out, *extra):
     return subprocess.Popen([sys.executable, "-m", "fesmsk.cli", "identify", str(data), "--out",
                              str(out), "--no-plot", "--no-progress", *extra],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=from_a_terminal)
 
 
 def _wait_for(pred, timeout=240.0, what=""):

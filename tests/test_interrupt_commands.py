@@ -18,6 +18,7 @@ import time
 
 import psutil
 import pytest
+from _signals import from_a_terminal
 
 TUNE = ["tune", "--height-m", "1.80", "--mass-kg", "75", "--sex", "male", "--controller",
         "pi", "--reference-profile", "constant", "--cadence-rpm", "35", "--duration-s", "5",
@@ -32,7 +33,7 @@ def test_ctrl_c_ends_within_10_s(tmp_path, argv, after_s):
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "fesmsk.cli", *argv, "--out", str(out)],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True, cwd=tmp_path)
+                            start_new_session=True, cwd=tmp_path, preexec_fn=from_a_terminal)
     time.sleep(after_s)
     if proc.poll() is not None:
         pytest.skip("finished before the signal")      # nothing to interrupt on this machine
