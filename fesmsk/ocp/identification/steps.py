@@ -224,10 +224,18 @@ def _fit_contractions(grids, core_specs, base, cfg: IdentificationConfig, label:
     try:   # Gauss-Newton first: a quarter of the exact Hessian's cost per iteration
         return attempt("gauss-newton", min(cfg.max_iter, GAUSS_NEWTON_MAX_ITER))
     except SolverError:
+        pass
+    try:
         # GN stalls where the residuals' curvature matters (tiny steps along a weakly
         # identified direction, e.g. 2 of the 8 independent-generator subjects): the exact
         # Hessian (second-order sensitivities) with IPOPT's inertia correction converges
         return attempt("exact", cfg.max_iter)
+    except SolverError:
+        # and where the exact Hessian stalls instead, GN given every iteration does (1 of
+        # 580 subjects of the population campaign: hamstrings step 1 of P00273, seed 1)
+        if cfg.max_iter <= GAUSS_NEWTON_MAX_ITER:
+            raise
+        return attempt("gauss-newton", cfg.max_iter)
 
 
 def step1(grids, cfg: IdentificationConfig, groups=None, *, delay: bool = False,
