@@ -32,6 +32,7 @@ import opensim as osim
 def main():
     req = json.load(sys.stdin)
     osim.Logger.setLevelString("error")
+    osim.Logger.removeFileSink()             # no opensim.log in the folder the tests run in
     model = osim.Model(req["model"])
     state = model.initSystem()
     cs = model.getCoordinateSet()
