@@ -135,9 +135,6 @@ def _subject_index(sid: str) -> int:
 
 @_staged("synth")
 def stage_synth(root: Path, sid: str, seed: int, model: dict) -> dict:
-    import shutil  # noqa: PLC0415
-    import tempfile  # noqa: PLC0415
-
     from fesmsk.io.atomic import write_json  # noqa: PLC0415
     from fesmsk.io.isometric import write_subject  # noqa: PLC0415
     from fesmsk.ocp.identification.synthetic import make_subject  # noqa: PLC0415
@@ -149,14 +146,12 @@ def stage_synth(root: Path, sid: str, seed: int, model: dict) -> dict:
         iso_rng=np.random.default_rng([int(seed), i, 7]),
         freq_rng=np.random.default_rng([int(seed), i, 11]), **person)
     truth.update(seed=int(seed), protocol="coelho2025+frequency", population=asdict(pm))
-    dest = root / "data" / sid
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=dest.parent, prefix=f".{sid}.") as tmp:
-        folder = write_subject(Path(tmp) / sid, meta, trials)
+
+    def write(folder):
+        write_subject(folder, meta, trials)
         write_json(folder / "truth.json", truth)
-        if dest.exists():                 # a folder of an interrupted run: replaced whole
-            shutil.rmtree(dest)
-        folder.rename(dest)
+
+    _write_set(root / "data" / sid, write)   # a folder of an interrupted run: replaced whole
     return person
 
 
