@@ -54,15 +54,15 @@ class Layout:
 
     D: np.ndarray            # (len(ROWS), n_steps)
     sample_steps: np.ndarray  # index of the step that ends on each sample, in sample order
-    n_sub: int
 
     @property
     def n_steps(self) -> int:
         return self.D.shape[1]
 
 
-def layout(grid: "tr.ContractionGrid", n_sub: int = tr.N_SUB_DEFAULT) -> Layout:
-    """The merged-grid step data of ``grid`` (its samples located at t − ``grid.delay_s``)."""
+def layout(grid: "tr.ContractionGrid") -> Layout:
+    """The merged-grid step data of ``grid`` (its samples located at t − ``grid.delay_s``;
+    the RK4 substeps of a step are the fold's, not the layout's)."""
     anchors_t = np.asarray(grid.node_t, float)
     s_t = np.asarray(grid.sample_t, float) - grid.delay_s
     # node list: (time, kind) with kind 0 anchor, 1 sample; samples after anchors at ties
@@ -97,7 +97,6 @@ def layout(grid: "tr.ContractionGrid", n_sub: int = tr.N_SUB_DEFAULT) -> Layout:
     g_a = np.where(anc >= 0, grid.g[np.clip(anc, 0, None)], 0.0)
     tau0 = np.where(anc >= 0, nt - anchors_t[np.clip(anc, 0, None)], 0.0)
     # samples are located at t - d_ref in nt already; the time since the anchor moves by -δ
-    n_steps = nt.size - 1
     y = np.zeros(nt.size)
     mask = np.zeros(nt.size)
     samp = nk == 1
@@ -108,8 +107,7 @@ def layout(grid: "tr.ContractionGrid", n_sub: int = tr.N_SUB_DEFAULT) -> Layout:
     # steps ending on samples, in the samples' order (ref gives the sample index)
     ends = np.nonzero(samp[1:])[0]
     sample_steps = ends[np.argsort(nr[1:][ends])]
-    assert D.shape[1] == n_steps
-    return Layout(D, sample_steps, int(n_sub))
+    return Layout(D, sample_steps)
 
 
 def padded(n_steps: int) -> int:
@@ -215,7 +213,7 @@ def predict_numeric(grid: "tr.ContractionGrid", tau1, tau2, km, a, offset=0.0,
                     gain_m: float | None = None, codegen: str | None = "off") -> np.ndarray:
     """Torque at ``grid``'s samples (gain · F + offset) for numeric parameters (``gain_m``:
     default the grid's; 1 gives the force)."""
-    lay = layout(grid, n_sub)
+    lay = layout(grid)
     n = padded(lay.n_steps)
     D = pad(lay, n)
     D[8, :] = 0.0                     # y = 0: the residual is the prediction
@@ -248,14 +246,13 @@ class ResidualModel:
                                    [ca.hessian(ca.dot(lam, P), th)[0]])
         self.n_sub, self.tauc_s, self.nC, self.npar = int(n_sub), float(tauc_s), len(grids), npar
         self.mode = codegen_mode(codegen)
-        lays = [layout(g, n_sub) for g in grids]
+        lays = [layout(g) for g in grids]
         groups: dict[int, list[int]] = {}
         for j, lay in enumerate(lays):
             groups.setdefault(padded(lay.n_steps), []).append(j)
         self.groups = [(n, js, np.hstack([pad(lays[j], n) for j in js]),
                         np.array([[grids[j].gain_m for j in js]]),
                         [lays[j].sample_steps for j in js]) for n, js in groups.items()]
-        self.n_samples = int(sum(g.y.size for g in grids))
         self._last = None
         self._last_h = None
 
@@ -263,62 +260,54 @@ class ResidualModel:
         P, JP = self._P(np.asarray(theta, float))
         return np.asarray(P), np.asarray(ca.densify(JP))
 
+    def _evaluate(self, theta, order: str):
+        """(r, ∂r/∂θ, ∇²_θ‖r‖²) at ``theta`` from the ``order`` fold (``r``: residuals only,
+        ``J``: + Jacobian, ``H``: + the exact Hessian Σ_j JP_jᵀ ∇²_p‖r_j‖² JP_j plus the
+        curvature of θ -> p); what is not computed is None."""
+        P, JP = self._params(theta)
+        rs, Js = [None] * self.nC, [None] * self.nC
+        H = np.zeros((self.npar, self.npar)) if order == "H" else None
+        lam = np.zeros((6, self.nC))
+        for n, js, D, gain, ss in self.groups:
+            out = folds(n, self.n_sub, self.tauc_s, self.mode)[order].map(len(js))(
+                P[:, js], D, gain)
+            out = [np.asarray(v) for v in (out if isinstance(out, (list, tuple)) else [out])]
+            for q, j in enumerate(js):
+                rs[j] = out[0][ss[q], q]
+                if order == "r":
+                    continue
+                JPj, Jq = JP[6 * j: 6 * j + 6], out[1][:, 6 * q: 6 * q + 6]
+                Js[j] = Jq[ss[q]] @ JPj
+                if order == "H":
+                    H += JPj.T @ out[2][:, 6 * q: 6 * q + 6] @ JPj
+                    lam[:, j] = 2.0 * Jq.T @ out[0][:, q]
+        if order == "H":
+            H = H + np.asarray(self._P_curv(theta, lam))
+        return (np.concatenate(rs), None if order == "r" else np.vstack(Js), H)
+
     def residuals(self, theta) -> np.ndarray:
         if self._last is not None and np.array_equal(self._last[0], theta):
             return self._last[1]
-        P, _ = self._params(theta)
-        out = [None] * self.nC
-        for n, js, D, gain, ss in self.groups:
-            f = folds(n, self.n_sub, self.tauc_s, self.mode)["r"].map(len(js))
-            r_all = np.asarray(f(P[:, js], D, gain))
-            for q, j in enumerate(js):
-                out[j] = r_all[ss[q], q]
-        return np.concatenate(out)
+        return self._evaluate(np.asarray(theta, float), "r")[0]
 
     def residuals_jacobian(self, theta):
         theta = np.array(theta, float)
-        if self._last is not None and self._last[2] is not None \
-                and np.array_equal(self._last[0], theta):
-            return self._last[1], self._last[2]
-        P, JP = self._params(theta)
-        rs, Js = [None] * self.nC, [None] * self.nC
-        for n, js, D, gain, ss in self.groups:
-            f = folds(n, self.n_sub, self.tauc_s, self.mode)["J"].map(len(js))
-            r_all, J_all = (np.asarray(v) for v in f(P[:, js], D, gain))
-            for q, j in enumerate(js):
-                rs[j] = r_all[ss[q], q]
-                Js[j] = J_all[ss[q], 6 * q: 6 * q + 6] @ JP[6 * j: 6 * j + 6]
-        r, J = np.concatenate(rs), np.vstack(Js)
-        self._last = (theta, r, J)
-        return r, J
+        if self._last is None or not np.array_equal(self._last[0], theta):
+            r, J, _ = self._evaluate(theta, "J")
+            self._last = (theta, r, J)
+        return self._last[1], self._last[2]
 
     def jacobian(self, theta) -> np.ndarray:
         return self.residuals_jacobian(theta)[1]
 
     def hessian(self, theta) -> np.ndarray:
-        """Exact ∇²_θ ‖r‖²: Σ_j JP_jᵀ ∇²_p‖r_j‖² JP_j + the curvature of θ -> p (the residuals
-        and Jacobian of the same evaluation are cached for :meth:`residuals_jacobian`)."""
+        """Exact ∇²_θ ‖r‖² (the residuals and Jacobian of the same evaluation are cached for
+        :meth:`residuals_jacobian`)."""
         theta = np.array(theta, float)
-        if self._last_h is not None and np.array_equal(self._last_h[0], theta):
-            return self._last_h[1]
-        P, JP = self._params(theta)
-        H = np.zeros((self.npar, self.npar))
-        lam = np.zeros((6, self.nC))
-        rs, Js = [None] * self.nC, [None] * self.nC
-        for n, js, D, gain, ss in self.groups:
-            f = folds(n, self.n_sub, self.tauc_s, self.mode)["H"].map(len(js))
-            r_all, J_all, H_all = (np.asarray(v) for v in f(P[:, js], D, gain))
-            for q, j in enumerate(js):
-                JPj = JP[6 * j: 6 * j + 6]
-                Jq = J_all[:, 6 * q: 6 * q + 6]
-                H += JPj.T @ H_all[:, 6 * q: 6 * q + 6] @ JPj
-                lam[:, j] = 2.0 * Jq.T @ r_all[:, q]
-                rs[j] = r_all[ss[q], q]
-                Js[j] = Jq[ss[q]] @ JPj
-        H = H + np.asarray(self._P_curv(theta, lam))
-        self._last = (theta, np.concatenate(rs), np.vstack(Js))
-        self._last_h = (theta, H)
-        return H
+        if self._last_h is None or not np.array_equal(self._last_h[0], theta):
+            r, J, H = self._evaluate(theta, "H")
+            self._last, self._last_h = (theta, r, J), (theta, H)
+        return self._last_h[1]
 
 
 class _Callback(ca.Callback):
