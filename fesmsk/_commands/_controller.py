@@ -7,7 +7,8 @@ Disturbances (Ramos 2017 sec. 4.3, ``--disturbance KIND[=VALUE]``, repeatable):
 viscous crank damping VALUE N·m·s/rad (Ramos: 1–5); ``fatigue[=ramos2017]`` muscle fatigue
 (``ramos2017`` first-order T_f = T_r = 30 s, ``ramos2017-60`` T_r = 60 s, ``riener`` Riener
 fitness (Abdulla 2021 eq. 9–11), ``ding2003`` Ding 2003 fatigue of A, τ1, K_m);
-``scale[=1.70]`` the subject scaled to VALUE m (mass kept).
+``scale[=1.70]`` the subject scaled to VALUE m (mass kept); ``km[=1.3]`` every muscle's Ding
+K_m multiplied by VALUE in the plant only (an NMPC model mismatch).
 """
 
 from __future__ import annotations
@@ -23,9 +24,18 @@ from fesmsk.studies.specs import DISTURBANCE_KINDS as DISTURBANCES  # noqa: E402
 def add_controller_args(p) -> None:
     c = p.add_argument_group("controller")
     c.add_argument("--controller", choices=("open", "pi", "pid", "fuzzy", "oscillator", "rst",
-                                            "constant", "pd", "attractor"),
+                                            "nmpc", "constant", "pd", "attractor"),
                    default="pi", help="cycling: open, pi (default), pid, fuzzy, oscillator, "
-                                      "rst; rowing: constant (default), pd, fuzzy, attractor")
+                                      "rst, nmpc (model-predictive, docs/control.md); rowing: "
+                                      "constant (default), pd, fuzzy, attractor")
+    c.add_argument("--horizon-s", type=number(0.02, 5.0, "s"), default=None,
+                   help="nmpc: prediction horizon (default 0.5 s, one interval per pulse)")
+    c.add_argument("--nmpc-mode", choices=("rti", "full"), default=None,
+                   help="nmpc: rti = one SQP iteration per pulse (default, real time), full = "
+                        "iterate to convergence")
+    c.add_argument("--model-params", default=None, metavar="PARAMS_JSON", type=input_path,
+                   help="nmpc: the identified subject the controller predicts with (default: "
+                        "the simulated subject without the run's disturbances)")
     c.add_argument("--controller-base", choices=("verified", "rothe-windows"), default=None,
                    help="what --controller alone gives: verified (default) = the family's "
                         "verified configuration: pi = Ramos 2017's QHG-PI (gains, windows, "
@@ -86,7 +96,8 @@ def add_controller_args(p) -> None:
                    help="ideal sensor: first-order cadence filter time constant (default 0)")
     r.add_argument("--disturbance", action="append", default=[], metavar="KIND[=VALUE]",
                    help="noise[=5 deg], load[=3 N m s/rad], fatigue[=ramos2017|ramos2017-60|"
-                        "riener|ding2003], scale[=1.70 m]; repeatable")
+                        "riener|ding2003], scale[=1.70 m], km[=1.3] (plant K_m factor); "
+                        "repeatable")
     r.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True), default=0,
                    help="noise seed (default 0)")
 

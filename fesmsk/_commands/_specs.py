@@ -54,10 +54,13 @@ def controller_spec(args, tuned: dict | None = None):
     kw = _given(args, "controller", "controller_base", "controller_preset", "kp", "ki", "kd", "a_c1", "intensity",
                 "braking_gain", "anti_windup", "ts_s", "channels", "delay_s", "frequency_hz",
                 "max_pulse_width_us", "us_per_percent", "hill_climb", "hill_climb_step_deg",
-                "sensor", "filter_s", "seed",
+                "sensor", "filter_s", "seed", "horizon_s", "nmpc_mode",
                 rename={"controller": "law", "controller_base": "base",
                         "controller_preset": "preset",
                         "a_c1": "a_c1_rad_s"})
+    if getattr(args, "model_params", None) is not None:
+        from fesmsk.studies.specs import IdentifiedSubject  # noqa: PLC0415
+        kw["model"] = IdentifiedSubject.from_file(args.model_params)
     return ControllerSpec(tuned=dict(tuned) if tuned else None, **kw)
 
 

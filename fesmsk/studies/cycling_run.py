@@ -113,6 +113,36 @@ def family_preset_for(ctrl, plant) -> dict | None:
     return fam
 
 
+def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=None,
+               cycle=None, muscles=()):
+    """The :class:`~fesmsk.control.nmpc.NMPCProgram` of a ``law="nmpc"`` spec: its model is
+    ``ctrl.model`` (an identified subject on the same cycle), else ``model`` (the run's plant
+    before its disturbances), else ``plant``."""
+    from fesmsk.control.nmpc import NMPCOptions, NMPCProgram  # noqa: PLC0415
+    from fesmsk.control.sensors import IdealSensor, NoisySensor  # noqa: PLC0415
+    from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
+    from fesmsk.control.build import plant_channels  # noqa: PLC0415
+
+    if ctrl.sensor != "ideal":
+        raise InputError("sensor", ctrl.sensor, "ideal with the nmpc controller (Rothe's "
+                         "encoder chain samples at 0.1 s, the NMPC at every pulse)")
+    if ctrl.hill_climb is not None:
+        raise InputError("hill_climb", ctrl.hill_climb, "not with the nmpc controller")
+    if ctrl.model is not None:
+        model, _ = build_cycle_plant(dataclasses.replace(subject, identified=ctrl.model),
+                                     cycle, muscles)
+    elif model is None:
+        model = plant
+    stim = Stimulator(ctrl.max_pulse_width_us, ctrl.us_per_percent, ctrl.frequency_hz)
+    sensor = IdealSensor(1.0 / ctrl.frequency_hz, ctrl.filter_s)
+    if "noise" in disturbances:
+        sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
+    chans = tuple(f"{c}_{s}" for s in ("r", "l") for c in channel_set(ctrl.channels)
+                  if c in plant_channels(model))
+    return NMPCProgram(model, chans, sensor, stim, profile,
+                       NMPCOptions(horizon_s=ctrl.horizon_s, mode=ctrl.nmpc_mode))
+
+
 def build_program(ctrl, plant, profile, disturbances: dict):
     """The :class:`~fesmsk.control.stimulation.ClosedLoop` of a :class:`ControllerSpec` on
     ``plant`` (its ``tuned`` gains and windows override the fields)."""
@@ -193,7 +223,12 @@ def build_cycling_run(run):
     if "scale" in dist:
         subject = dataclasses.replace(subject, height_m=dist["scale"])
     plant, subj = build_cycle_plant(subject, run.ergometer, run.muscles)
+    base = plant
     spec = plant.spec
+    if "km" in dist:                       # plant-only K_m mismatch (the NMPC model keeps it)
+        spec = dataclasses.replace(spec, muscles=tuple(
+            dataclasses.replace(m, ding=dataclasses.replace(m.ding, km=m.ding.km * dist["km"]))
+            for m in spec.muscles))
     if dist.get("load"):                   # Ramos 2017 sec. 4.3.2: extra crank damping
         g = spec.geometry
         load = dataclasses.replace(g.load, viscous_Nms_per_rad=g.load.viscous_Nms_per_rad
@@ -205,7 +240,11 @@ def build_cycling_run(run):
         spec = dataclasses.replace(spec, fatigue=fatigue_model(dist["fatigue"]))
     if spec is not plant.spec:
         plant = compile_plant(spec)
-    program = build_program(run.controller, plant, profile, dist)
+    if run.controller.kind == "nmpc":
+        program = build_nmpc(run.controller, plant, profile, dist, base, subject,
+                             run.ergometer, run.muscles)
+    else:
+        program = build_program(run.controller, plant, profile, dist)
     w0 = (profile(0.0) if run.initial_cadence_rpm is None
           else run.initial_cadence_rpm * RPM_TO_RAD_S)
     opts = SimulationOptions(duration_s=duration, frequency_hz=run.controller.frequency_hz,
@@ -278,7 +317,9 @@ class CyclingResult:
                                 "windows_deg": d["controller"]["windows_deg"],
                                 "fatigue": self.disturbances.get("fatigue")},
                 "metrics": self.trajectory.metrics,
-                "targets": self.targets()}
+                "targets": self.targets(),
+                **({"nmpc": self.program.solve_statistics()}
+                   if hasattr(self.program, "solve_statistics") else {})}
 
     def write(self, out) -> Path:
         """Write the result's files into folder ``out`` (an output set's temporary folder)."""
@@ -300,8 +341,10 @@ class CyclingResult:
                            np.asarray(traj.outputs["activation"]).T)),
                   name="fesmsk_simulate_activations")
         write_json(out / "summary.json", self.summary())
-        plot_simulation(traj, self.program.controller.layer.schedule, out / "simulation.png")
-        if getattr(self.program.controller.law, "name", "") == "fuzzy":
+        ctl = getattr(self.program, "controller", None)
+        plot_simulation(traj, ctl.layer.schedule if ctl is not None else None,
+                        out / "simulation.png", getattr(self.program, "predictions", ()))
+        if getattr(getattr(ctl, "law", None), "name", "") == "fuzzy":
             from fesmsk.control.fuzzy import plot_surface  # noqa: PLC0415
             plot_surface(self.program.controller.law, out / "fuzzy_surface.png")
         write_spec(out / SPEC_FILE, self.spec)
@@ -315,6 +358,8 @@ def filled_controller(ctrl, program):
     filled spec builds the same controller (given gains replace the preset's, and they are
     the preset's); a named ``preset`` or ``tuned`` gains stay as they were (they already
     name their values)."""
+    if not hasattr(program, "controller"):      # the NMPC: its options are the spec's
+        return ctrl
     law = program.controller.law
     fill = {}
     if ctrl.ts_s is None and getattr(law, "ts_s", None) is not None:

@@ -38,7 +38,7 @@ __all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "IdentifiedMusc
            "SeatStudy", "DesignStudy", "IdentificationJob", "ModelBuild", "CONTROLLER_LAWS",
            "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
-CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst")
+CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst", "nmpc")
 #: keys of a tuned controller mapping (a ``fesmsk tune`` best.yaml, a preset's entries)
 TUNED_KEYS = ("controller", "kp", "ki", "kd", "a_c1_rad_s", "g_e", "g_de", "incremental",
               "output_gain", "fsc_phase", "c2_start", "braking_gain", "braking_channels",
@@ -52,7 +52,7 @@ TUNED_KEYS = ("controller", "kp", "ki", "kd", "a_c1_rad_s", "g_e", "g_de", "incr
 #: pid on Rothe's windows 0.089 / 0.071 is better than Ramos's qhg-pid (0.036 / 0.238): none
 FAMILY_PRESETS = {"pi": "qhg-pi", "fuzzy": "qhg-fuzzy-pi", "oscillator": "qhg-pi-osc-crank"}
 #: disturbance kind -> default value (Ramos 2017 sec. 4.3)
-DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70}
+DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70, "km": 1.3}
 
 
 #: accepted ranges of the cycle seat fields (SI; the geometry's own feasibility check follows);
@@ -316,9 +316,13 @@ class ControllerSpec:
     overrides ``law``; ``tuned`` (the content of a ``fesmsk tune`` best.yaml: gains and
     windows) replaces the fields. ``ts_s`` None: 0.1 s with Rothe's sensor or RST, else 0.02 s.
     ``braking_gain`` None: 0.59 (QHG-PI). Windows: Rothe 2001's for ``delay_s``, left = right
-    + 180°. Stimulator: ``frequency_hz``, ``max_pulse_width_us``, ``us_per_percent``."""
+    + 180°. Stimulator: ``frequency_hz``, ``max_pulse_width_us``, ``us_per_percent``.
+    ``law="nmpc"`` (:mod:`fesmsk.control.nmpc`): receding horizon ``horizon_s``, ``nmpc_mode``
+    rti (one SQP iteration per pulse) or full; ``model`` the identified subject the controller
+    predicts with (None: the simulated subject without the run's disturbances); windows,
+    gains and ``ts_s`` do not apply (it samples at every pulse)."""
 
-    law: Literal["open", "pi", "pid", "fuzzy", "oscillator", "rst"] = "pi"
+    law: Literal["open", "pi", "pid", "fuzzy", "oscillator", "rst", "nmpc"] = "pi"
     base: Literal["verified", "rothe-windows"] = "verified"
     preset: str | None = None
     tuned: dict[str, Any] | None = None
@@ -340,8 +344,14 @@ class ControllerSpec:
     sensor: Literal["ideal", "rothe"] = "ideal"
     filter_s: float = 0.0
     seed: int = 0
+    horizon_s: float = 0.5
+    nmpc_mode: Literal["rti", "full"] = "rti"
+    model: IdentifiedSubject | None = None
 
     def __post_init__(self):
+        check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
+        if self.nmpc_mode not in ("rti", "full"):
+            raise InputError("nmpc_mode", self.nmpc_mode, "rti or full")
         for n in ("kp", "ki", "kd"):
             _opt_range(n, getattr(self, n), 0.0, 100.0)
         _opt_range("a_c1_rad_s", self.a_c1_rad_s, 0.0, 100.0, "rad/s")
@@ -377,8 +387,10 @@ class ControllerSpec:
 
 
 def check_disturbances(items, field: str = "disturbances") -> dict:
-    """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m} of ``KIND[=VALUE]``
-    items (Ramos 2017 sec. 4.3; InputError naming the item and the allowed values)."""
+    """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m, 'km': factor} of
+    ``KIND[=VALUE]`` items (Ramos 2017 sec. 4.3; ``km``: every muscle's Ding K_m in the plant
+    multiplied by VALUE, a model mismatch for the NMPC whose model keeps it; InputError naming
+    the item and the allowed values)."""
     out: dict = {}
     for it in items:
         kind, _, val = str(it).partition("=")
@@ -403,6 +415,8 @@ def check_disturbances(items, field: str = "disturbances") -> dict:
         check_range(f"{field} load", out["load"], 0.0, 50.0, "N m s/rad")
     if "scale" in out:
         check_range(f"{field} scale", out["scale"], 1.0, 2.3, "m")
+    if "km" in out:
+        check_range(f"{field} km", out["km"], 0.2, 5.0)
     return out
 
 

@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 
-def plot_simulation(traj, schedule, path):
-    """Cadence vs reference, pulse widths per channel over time and crank angle, torque/power."""
+def plot_simulation(traj, schedule, path, predictions=()):
+    """Cadence vs reference, pulse widths per channel over time and crank angle, torque/power.
+
+    ``schedule``: the static windows (None: a program without windows, e.g. the NMPC);
+    ``predictions``: (t_s, node times, predicted cadence rad/s) snapshots of a receding-horizon
+    controller, drawn over the cadence."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -25,6 +29,9 @@ def plot_simulation(traj, schedule, path):
     if t.size > n:
         ax[0].plot(t[n - 1:], np.convolve(traj.cadence_rpm, kern, "valid"), lw=1.5,
                    label="1 s moving mean")
+    for j, (_, tn, wn) in enumerate(predictions):
+        ax[0].plot(tn, np.asarray(wn) * 60 / (2 * np.pi), color="tab:red", lw=1.2,
+                   label="NMPC predicted horizon" if j == 0 else None)
     ax[0].set_ylabel("cadence (rpm)")
     ax[0].legend(loc="lower right", fontsize=8)
     ax2 = ax[0].twinx()
@@ -41,13 +48,18 @@ def plot_simulation(traj, schedule, path):
     deg = np.mod(np.degrees(P.crank_rad), 360.0)
     for k, ch in enumerate(chans):
         w_ch = P.width_s[:, P.muscles.index(traj.channels[ch][0])]
-        drive, brake = (w_ch > 0) & (P.intensity > 0), (w_ch > 0) & (P.intensity < 0)
+        # widths below 1 µs are the NMPC's "off" pulses (no charge, A = 0)
+        on = w_ch > 1e-6
+        drive, brake = on & (P.intensity >= 0), on & (P.intensity < 0)
         ax[2].scatter(deg[drive], np.full(drive.sum(), k), s=3,
                       label="drive pulses (u > 0)" if k == 0 else None)
         ax[2].scatter(deg[brake], np.full(brake.sum(), k - 0.2), s=3, c="0.6", marker="x",
                       label="braking pulses (u < 0, other leg's window)" if k == 0 else None)
         base, side = ch.rsplit("_", 1)
-        w = next(x for x in schedule.windows if x.channel == base)
+        w = None if schedule is None else next(
+            (x for x in schedule.windows if x.channel == base), None)
+        if w is None:
+            continue
         off = schedule.left_offset_rad if side == "l" else 0.0
         a0, a1 = np.degrees(w.on_rad + off) % 360, np.degrees(w.off_rad + off) % 360
         segs = [(a0, a1)] if a0 < a1 else [(a0, 360.0), (0.0, a1)]

@@ -1,0 +1,355 @@
+"""NMPC stimulation program for FES cycling: observer → receding-horizon SQP → pulse widths.
+
+A :class:`~fesmsk.control.stimulation.StimulationController` sampled once per stimulator
+pulse (T_s = 1/f). At pulse k (time t_k):
+
+1. the sensor reads the crank; the EKF (:mod:`.observer`) corrects its estimate x̂_k;
+2. the decision p_k computed at the previous pulse is delivered (computation delay: a
+   decision applies from the next pulse);
+3. x̂_{k+1|k} = Φ(x̂_k, p_k) is predicted and the horizon problem of pulses k+1 … k+N is
+   solved from it (:mod:`.horizon`): ``mode='rti'`` one Gauss–Newton SQP iteration
+   warm-started from the shifted previous plan, ``'full'`` iterations to convergence;
+   ``solve_every`` > 1 solves only at every n-th pulse and follows the shifted plan between;
+4. a solve that takes longer than ``budget_s`` (default one pulse period) is discarded: the
+   next pulse comes from the shifted previous plan, and the miss is counted.
+
+Cost of the horizon from node 0 = t_{k+1} (N intervals of h = 1/f; SI, physical states):
+
+    J = w_c/N Σ_{j=1..N} (θ̇_j − r_j)² + w_T (θ̇_N − r_N)²
+        + w_e/(N n_d) Σ_j Σ_c ũ_{j,c}² + w_co/(N n_pairs) Σ_j Σ_pairs (ũ_r ũ_l)²
+        [+ w_p ((W_N − W_0)/(N h) − P*)²/P*²]
+
+ũ = (p_d(ρ) − p_d0)/(p_max − p_d0) the channel's pulse width normalised to the stimulator's
+range (0 for an off pulse, 1 at ``max_pulse_width_us``), r the reference profile read ahead
+(the protocol is known in advance). The terminal term stands in for the cost beyond the
+horizon (the choice, with the measured alternatives, in docs/control.md "NMPC"). Decisions:
+one amplitude control ρ per stimulation *channel* (both muscles of a channel share the
+electrode's pulse), bounded by the stimulator (0 … ρ(max_pulse_width_us)).
+
+Every muscle receives a pulse at every period (an off pulse has width p_d0 and A = 0, sent as
+the minimum width), so the model's calcium schedule is the plant's (:mod:`.model`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon
+from fesmsk.control.nmpc.model import IntervalModel
+from fesmsk.control.nmpc.observer import CrankEKF, ObserverTuning
+from fesmsk.control.stimulation import StimulationController
+from fesmsk.errors import InputError, check_choice, check_range
+from fesmsk.muscles.channels import split_side, with_side
+
+__all__ = ["NMPCOptions", "NMPCProgram", "NMPC_MODES"]
+
+NMPC_MODES = ("rti", "full")
+#: ε of the pseudo-L1 effort (normalised width; the cost is quadratic below ~ε)
+EFFORT_EPS = 1e-4
+#: δ of the charge effort's smoothed on/off step ρ/(ρ + δ)
+CHARGE_DELTA = 0.05
+#: a decision whose normalised width ũ is below this is delivered as no pulse: a pulse within
+#: 7 µs of p_d0 sets A < 4 % of a(θ) but would count as a full p_d0-wide pulse in the
+#: delivered charge and in Ramos's activation γ (docs/control.md "NMPC")
+OFF_BELOW = 0.02
+
+
+@dataclass(frozen=True)
+class NMPCOptions:
+    """Settings of the NMPC (SI; defaults: the verified configuration, docs/control.md).
+
+    ``horizon_s``: prediction horizon (rounded to whole pulse periods); ``mode``: ``rti``
+    (one SQP iteration per pulse) or ``full`` (to ``tol``, at most ``max_iterations``);
+    weights (dimensionless by the normalisations of the module docstring):
+    ``cadence_weight`` w_c, ``terminal_weight`` w_T, ``effort_weight`` w_e,
+    ``coactivation_weight`` w_co, ``power_weight`` w_p with ``power_W`` P*;
+    ``solve_every``: solve at every n-th pulse; ``budget_s``: computation budget per pulse
+    (None: one pulse period); ``qp_solver``: a CasADi conic plugin; ``n_substeps``: RK4
+    substeps per interval of the model; ``observer``: use the EKF (False: the true state is
+    read, an idealised reference); ``codegen``: :mod:`fesmsk.codegen` mode.
+    """
+
+    horizon_s: float = 0.5
+    mode: str = "rti"
+    cadence_weight: float = 1e4
+    terminal_weight: float = 1e3
+    effort_weight: float = 10.0
+    effort_norm: str = "l2"
+    coactivation_weight: float = 10.0
+    power_weight: float = 0.0
+    power_W: float = 20.0
+    solve_every: int = 1
+    budget_s: float | None = None
+    max_iterations: int = 20
+    tol: float = 1e-6
+    qp_solver: str = "daqp"
+    n_substeps: int = 1
+    observer: bool = True
+    startup_iterations: int = 30
+    codegen: str | None = None
+    tuning: ObserverTuning | None = field(default=None, compare=False)
+
+    def __post_init__(self):
+        check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
+        check_choice("mode", self.mode, NMPC_MODES)
+        check_choice("effort_norm", self.effort_norm, ("charge", "l1", "l2"))
+        for n in ("cadence_weight", "terminal_weight", "effort_weight", "coactivation_weight",
+                  "power_weight"):
+            check_range(n, getattr(self, n), 0.0, 1e9)
+        check_range("power_W", self.power_W, 0.1, 500.0, "W")
+        check_range("solve_every", self.solve_every, 1, 100)
+        if self.budget_s is not None:
+            check_range("budget_s", self.budget_s, 0.0, 10.0, "s")
+        check_range("max_iterations", self.max_iterations, 1, 1000)
+        check_range("n_substeps", self.n_substeps, 1, 16)
+
+    def describe(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "tuning"}
+
+
+def _channel_map(plant, channels):
+    """(decision names, S (n_muscles, n_decisions)) of the stimulated channels."""
+    names, cols = [], []
+    for ch in channels:
+        ms = [i for i, m in enumerate(plant.muscles)
+              if with_side(plant.channels[m], split_side(m)[1]) == ch]
+        if ms:
+            names.append(ch)
+            cols.append(ms)
+    if not names:
+        raise InputError("channels", channels, f"stimulate none of the plant's muscles "
+                         f"({', '.join(plant.muscles)})")
+    S = np.zeros((len(plant.muscles), len(names)))
+    for j, ms in enumerate(cols):
+        laws = {(round(plant.ding[i].pd0_s, 12), round(plant.ding[i].pdt_s, 12)) for i in ms}
+        if len(laws) > 1:
+            raise InputError("channel", names[j], "muscles with different pulse-width laws "
+                             "(p_d0, p_dt) cannot share one channel decision")
+        S[ms, j] = 1.0
+    return tuple(names), S
+
+
+class NMPCProgram(StimulationController):
+    """The NMPC stimulation program (module docstring).
+
+    ``model``: the controller's compiled plant (nominal, identified, or the simulated plant
+    itself for a perfect model); ``channels``: stimulated channels ('<group>_<side>');
+    ``sensor`` (:mod:`fesmsk.control.sensors`), ``stimulator`` (frequency, maximum width),
+    ``reference`` (profile or constant rad/s), ``options``: :class:`NMPCOptions`.
+    """
+
+    def __init__(self, model, channels, sensor, stimulator, reference,
+                 options: NMPCOptions | None = None):
+        from fesmsk.ocp.predictive.cycling import state_bounds  # noqa: PLC0415
+
+        o = self.options = options or NMPCOptions()
+        if model.nu != len(model.muscles) or not model.exact_states:
+            raise InputError("model", model.name, "an FES cycling plant with Ding forces and "
+                             "no controlled clutch (the NMPC's model)")
+        self.model_plant, self.sensor, self.stimulator = model, sensor, stimulator
+        self.reference = reference
+        self.frequency_hz = float(stimulator.frequency_hz)
+        h = 1.0 / self.frequency_hz
+        self.ts_s = h
+        if abs(sensor.ts_s - h) > 1e-12:
+            raise InputError("sensor.ts_s", sensor.ts_s, f"one pulse period {h:g} s (the NMPC "
+                             "samples at every pulse)")
+        self.N = max(1, int(round(o.horizon_s / h)))
+        self.budget_s = h if o.budget_s is None else float(o.budget_s)
+        self.muscles = tuple(model.muscles)
+        self.decisions, self.S = _channel_map(model, channels)
+        _, _, sc = state_bounds(model, 1.0, o.power_W)
+        self.x_scale = sc
+        self.interval = IntervalModel(model, self.N, h, sc, o.n_substeps, o.codegen)
+        self.i_th, self.i_w = model.state_index("crank"), model.state_index("crank_dot")
+        self.i_work = model.state_index("work_J")
+        # decision bounds: off (ρ = 0) … the stimulator's widest pulse
+        wmax = float(stimulator.max_pulse_width_us) * 1e-6
+        rho_max = model.controls_of_widths(np.full(len(self.muscles), wmax))
+        self.d_hi = np.array([float(np.min(rho_max[self.S[:, j] > 0]))
+                              for j in range(len(self.decisions))])
+        self.d_lo = np.zeros(len(self.decisions))
+        self._pd0 = np.array([model.ding[int(np.argmax(self.S[:, j]))].pd0_s
+                              for j in range(len(self.decisions))])
+        self._wmax = wmax
+        self.cost = LeastSquaresCost(self._residual, model.nx, len(self.decisions),
+                                     model.np_, self.N, 1, sc, self.S)
+        E = np.zeros(model.nx)
+        E[self.i_th], E[self.i_w] = 0.5 * h * h / sc[self.i_th], h / sc[self.i_w]
+        self.horizon = RecedingHorizon(self.interval, self.cost, self.S, self.d_lo, self.d_hi,
+                                       o.qp_solver, disturbance_rows=E)
+        forces = [model.state_index(f"F_{m}") for m in self.muscles]
+        fref = list(model.reference_force_N) or [1000.0] * len(forces)
+        self.ekf = CrankEKF(self.interval, self.i_th, self.i_w, forces, fref,
+                            o.tuning or ObserverTuning.for_sensor(sensor))
+        self.reset()
+
+    # ------------------------------------------------------------------ the cost
+    def _u_norm(self, D):
+        """ũ of decisions D (nd, N): normalised channel pulse widths (module docstring)."""
+        pdt = np.array([self.model_plant.ding[int(np.argmax(self.S[:, j]))].pdt_s
+                        for j in range(len(self.decisions))])
+        n = D.shape[1]
+        pd0, pdt = ca.repmat(ca.DM(self._pd0), 1, n), ca.repmat(ca.DM(pdt), 1, n)
+        rho = ca.fmin(D, 1.0 - 1e-9)
+        width = pd0 - pdt * ca.log(1.0 - rho)
+        return (width - pd0) / ca.repmat(ca.DM(self._wmax - self._pd0), 1, n)
+
+    def _residual(self, X, P, D, ref):
+        o, N = self.options, self.N
+        w = X[self.i_w, :]
+        parts = [math.sqrt(o.cadence_weight / N) * (w[:, 1:] - ref[:, 1:]).T,
+                 math.sqrt(o.terminal_weight) * (w[:, N] - ref[:, N])]
+        u = self._u_norm(D)
+        nd = len(self.decisions)
+        if o.effort_norm == "charge":       # ≈ the delivered width p_d/p_max, offset included
+            rho = ca.vec(D)
+            off = ca.repmat(ca.DM(self._pd0 / self._wmax), N, 1)
+            slope = ca.repmat(ca.DM((self._wmax - self._pd0) / self._wmax), N, 1)
+            g = rho / (rho + CHARGE_DELTA) * off + slope * ca.vec(u)
+            eff = ca.sqrt(g + EFFORT_EPS) - math.sqrt(EFFORT_EPS)
+        elif o.effort_norm == "l1":         # pseudo-L1: (√(ũ+ε) − √ε)² ≈ ũ for ũ ≫ ε
+            eff = ca.sqrt(ca.vec(u) + EFFORT_EPS) - math.sqrt(EFFORT_EPS)
+        else:
+            eff = ca.vec(u)
+        parts.append(math.sqrt(o.effort_weight / (N * nd)) * eff)
+        pairs = [(i, self.decisions.index(with_side(split_side(c)[0], "l")))
+                 for i, c in enumerate(self.decisions) if split_side(c)[1] == "r"
+                 and with_side(split_side(c)[0], "l") in self.decisions]
+        if pairs and o.coactivation_weight > 0:
+            co = ca.vertcat(*[ca.vec(u[a, :] * u[b, :]) for a, b in pairs])
+            parts.append(math.sqrt(o.coactivation_weight / (N * len(pairs))) * co)
+        if o.power_weight > 0:
+            W = X[self.i_work, :]
+            pbar = (W[:, N] - W[:, 0]) / (N * self.ts_s)
+            parts.append(math.sqrt(o.power_weight) * (pbar - o.power_W) / o.power_W)
+        return ca.vertcat(*parts)
+
+    # ------------------------------------------------------------------ helpers
+    def reference_at(self, t_s):
+        r = self.reference
+        return r(t_s) if callable(r) else (np.full(np.shape(t_s), float(r)) if np.ndim(t_s)
+                                           else float(r))
+
+    def _ref_nodes(self, k0):
+        t = (k0 + np.arange(self.N + 1)) * self.ts_s
+        return np.asarray(self.reference_at(t), float).reshape(1, -1)
+
+    @property
+    def channel_muscles(self) -> dict:
+        return {c: [self.muscles[i] for i in np.nonzero(self.S[:, j])[0]]
+                for j, c in enumerate(self.decisions)}
+
+    def widths_of(self, d) -> np.ndarray:
+        """Muscle pulse widths (s) of decisions ``d``: off pulses at the minimum width."""
+        d = np.asarray(d, float)
+        u = np.asarray(self._u_norm(d[:, None])).ravel()
+        rho = self.S @ np.where(u >= OFF_BELOW, d, 0.0)
+        w = self.model_plant.widths_of_controls(rho)
+        return np.where(rho > 0.0, w, 1e-9)
+
+    # ------------------------------------------------------------------ run
+    def reset(self, crank_rad=0.0, crank_velocity_rad_s=0.0):
+        self.sensor.reset(crank_rad, crank_velocity_rad_s)
+        x0 = self.model_plant.initial_state(crank_rad, crank_velocity_rad_s)
+        xs0 = x0 / self.x_scale
+        self.ekf.reset(xs0)
+        self.k = 0
+        plan = self.horizon.initial_plan(xs0, 0)
+        self.plan = self.horizon.solve(plan, xs0, self._ref_nodes(0),
+                                       self.options.startup_iterations, self.options.tol)
+        self.d_now = self.plan.d[:, 0].copy()
+        self.intensity = 0.0
+        self.measured_velocity_rad_s = float(crank_velocity_rad_s)
+        self.stats = {"solve_s": [], "iterations": [], "budget_misses": 0, "solves": 0,
+                      "qp_failures": 0}
+        self.predictions = []            # (t_s, node times, predicted cadence) snapshots
+        self._next_snapshot = 0.0
+        self._true = None
+
+    def observe(self, t_s, x):
+        """The simulator's full-state hook: kept for ``observer=False`` (ideal state)."""
+        self._true = np.asarray(x, float)
+
+    def sample(self, t_s, crank_rad, crank_velocity_rad_s, flywheel_rad_s=math.nan):
+        o = self.options
+        t_start = time.perf_counter()         # the budget covers observer + solve
+        a, w = self.sensor.sample(t_s, crank_rad, crank_velocity_rad_s)
+        self.measured_velocity_rad_s = float(w)
+        k = int(round(t_s / self.ts_s))
+        if o.observer:
+            if k > 0:
+                self.ekf.update(a, w)
+        elif self._true is not None:
+            self.ekf.reset(self._true[:self.model_plant.nx] / self.x_scale)
+        # the decision for this pulse was fixed at the previous one
+        self.plan = self.horizon.shift(self.plan, k - self.plan.k0) if k > self.plan.k0 \
+            else self.plan
+        self.d_now = self.plan.d[:, 0].copy()
+        self.intensity = float(np.mean(np.asarray(self._u_norm(self.d_now[:, None])).ravel()))
+        self.ekf.predict(self.S @ self.d_now, k)
+        nxt = self.horizon.shift(self.plan, 1)
+        if (k + 1) % o.solve_every == 0 or k == 0:
+            try:
+                iters = 1 if o.mode == "rti" else o.max_iterations
+                new = self.horizon.solve(nxt, self.ekf.xs, self._ref_nodes(k + 1), iters,
+                                         o.tol, disturbance=self.ekf.a)
+            except RuntimeError:
+                new = None
+                self.stats["qp_failures"] += 1
+            dt = time.perf_counter() - t_start
+            self.stats["solves"] += 1
+            self.stats["solve_s"].append(dt)
+            if new is not None:
+                self.stats["iterations"].append(new.iterations)
+            if new is None or dt > self.budget_s:
+                if new is not None:
+                    self.stats["budget_misses"] += 1
+                new = nxt
+            nxt = new
+            if t_s >= self._next_snapshot - 1e-9:
+                tn = (nxt.k0 + np.arange(self.N + 1)) * self.ts_s
+                self.predictions.append((float(t_s), tn, nxt.Xs[self.i_w] * self.x_scale[self.i_w]))
+                self._next_snapshot += 5.0
+        self.plan = nxt
+
+    def pulse(self, t_s, crank_rad, crank_velocity_rad_s) -> np.ndarray:
+        return self.widths_of(self.d_now)
+
+    # ------------------------------------------------------------------ reports
+    def solve_statistics(self) -> dict:
+        s = np.asarray(self.stats["solve_s"], float) * 1e3
+        it = np.asarray(self.stats["iterations"], float)
+        return {"solves": int(self.stats["solves"]),
+                "median_ms": float(np.median(s)) if s.size else math.nan,
+                "p95_ms": float(np.percentile(s, 95)) if s.size else math.nan,
+                "max_ms": float(np.max(s)) if s.size else math.nan,
+                "mean_iterations": float(np.mean(it)) if it.size else math.nan,
+                "max_iterations": int(np.max(it)) if it.size else 0,
+                "budget_ms": 1e3 * self.budget_s,
+                "budget_misses": int(self.stats["budget_misses"]),
+                "qp_failures": int(self.stats["qp_failures"])}
+
+    def describe(self) -> dict:
+        o = self.options
+        return {"controller": {"kind": "nmpc", "mode": o.mode, "horizon_s": self.N * self.ts_s,
+                               "n_intervals": self.N, "decisions": list(self.decisions),
+                               "options": o.describe(), "model": self.model_plant.name,
+                               "observer": ("EKF (crank angle and velocity; load as an "
+                                            "additive crank acceleration)" if o.observer
+                                            else "ideal state"),
+                               "observer_tuning": self.ekf.t.describe(),
+                               "windows_deg": None},
+                "sensor": self.sensor.describe(),
+                "stimulator": {"max_pulse_width_us": self.stimulator.max_pulse_width_us,
+                               "us_per_percent": self.stimulator.us_per_percent,
+                               "frequency_hz": self.stimulator.frequency_hz,
+                               "current_mA": self.stimulator.current_mA,
+                               "source": self.stimulator.source},
+                "reference": (self.reference.describe() if hasattr(self.reference, "describe")
+                              else {"constant_rad_s": float(self.reference)})}
