@@ -1,0 +1,86 @@
+"""NMPC benchmark: solve time per pulse and tracking on Ramos 2017's protocol, one line per case.
+
+Run: ``python benchmarks/nmpc.py [--cases none,noise,...] [--mode rti|full] [--horizon-s 0.5]``
+(from the repository root). Each case is one ``fesmsk simulate --controller nmpc
+--reference-profile ramos2017`` run (1.80 m, 75 kg male, QHG channels, 35 Hz, 500 µs cap,
+30 s: 200°/s then 300°/s at 20 s; metric windows t1 = 14–19 s and t2 = 24–29 s), built from
+its :class:`~fesmsk.studies.specs.CyclingRun` spec exactly as the command line builds it, with
+the default code generation. BLAS is pinned to one thread (the matrices are small: threading
+them only adds contention), so the figures are one core's. Cases:
+
+``none`` no disturbance; ``noise`` Ramos's ±5° / ±5°/s sensor noise; ``load`` +2 N·m·s/rad
+crank damping; ``fatigue`` Ramos's first-order fatigue (T_f = T_r = 30 s) in the plant only;
+``km-30`` / ``km+30`` every muscle's K_m × 0.7 / × 1.3 in the plant only (the model keeps the
+nominal K_m). Printed per case::
+
+    BENCHMARK nmpc <case> median_ms= p95_ms= max_ms= misses= rmse_200_rad_s= rmse_300_rad_s=
+        mean_activation= (quadriceps γ over t1, Ramos's measure) wall_s=
+
+and, for comparison in the same run, the QHG-PI preset (Ramos's best seed controller on
+fesmsk, docs/control.md) on the same case: ``BASELINE qhg-pi <case> rmse_200_rad_s=
+rmse_300_rad_s= mean_activation=`` and the ratio of RMSEs.
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")      # before numpy is imported
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+CASES = {"none": (), "noise": ("noise=5",), "load": ("load=2",),
+         "fatigue": ("fatigue=ramos2017",), "km-30": ("km=0.7",), "km+30": ("km=1.3",)}
+
+
+def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5):
+    from fesmsk.sim import simulate
+    from fesmsk.studies.specs import ControllerSpec, CyclingRun, ReferenceSpec, SubjectSpec
+
+    ctrl = (ControllerSpec(law="nmpc", nmpc_mode=mode, horizon_s=horizon_s) if law == "nmpc"
+            else ControllerSpec(preset="qhg-pi"))
+    run = CyclingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
+                     reference=ReferenceSpec(profile="ramos2017"), controller=ctrl,
+                     disturbances=dist).resolved()
+    plant, _, program, opts, _ = run.build()
+    t0 = time.perf_counter()
+    tr = simulate(plant, program, opts)
+    wall = time.perf_counter() - t0
+    w1, w2 = tr.metrics["windows"][:2]
+    out = {"rmse_200_rad_s": w1["rmse_rad_s"], "rmse_300_rad_s": w2["rmse_rad_s"],
+           "mean_activation": w1["mean_activation"].get("quadriceps", float("nan")),
+           "wall_s": wall}
+    if hasattr(program, "solve_statistics"):
+        out.update(program.solve_statistics())
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--cases", default=",".join(CASES))
+    p.add_argument("--mode", choices=("rti", "full"), default="rti")
+    p.add_argument("--horizon-s", type=float, default=0.5)
+    p.add_argument("--no-baseline", action="store_true", help="skip the QHG-PI runs")
+    a = p.parse_args(argv)
+    for case in a.cases.split(","):
+        dist = CASES[case]
+        r = run_case(dist, "nmpc", a.mode, a.horizon_s)
+        print(f"BENCHMARK nmpc {case} median_ms={r['median_ms']:.2f} p95_ms={r['p95_ms']:.2f} "
+              f"max_ms={r['max_ms']:.2f} misses={r['budget_misses']} "
+              f"rmse_200_rad_s={r['rmse_200_rad_s']:.4f} rmse_300_rad_s={r['rmse_300_rad_s']:.4f} "
+              f"mean_activation={r['mean_activation']:.3f} iterations={r['mean_iterations']:.1f} "
+              f"mode={a.mode} horizon_s={a.horizon_s:g} wall_s={r['wall_s']:.1f}", flush=True)
+        if not a.no_baseline:
+            b = run_case(dist, "pi")
+            print(f"BASELINE qhg-pi {case} rmse_200_rad_s={b['rmse_200_rad_s']:.4f} "
+                  f"rmse_300_rad_s={b['rmse_300_rad_s']:.4f} "
+                  f"mean_activation={b['mean_activation']:.3f}  ratio nmpc/qhg-pi RMSE "
+                  f"200: {r['rmse_200_rad_s'] / b['rmse_200_rad_s']:.2f}, 300: "
+                  f"{r['rmse_300_rad_s'] / b['rmse_300_rad_s']:.2f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
