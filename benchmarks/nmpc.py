@@ -11,7 +11,9 @@ them only adds contention), so the figures are one core's. Cases:
 ``none`` no disturbance; ``noise`` Ramos's ±5° / ±5°/s sensor noise; ``load`` +2 N·m·s/rad
 crank damping; ``fatigue`` Ramos's first-order fatigue (T_f = T_r = 30 s) in the plant only;
 ``km-30`` / ``km+30`` every muscle's K_m × 0.7 / × 1.3 in the plant only (the model keeps the
-nominal K_m). Printed per case::
+nominal K_m; with Coelho 2025's R0 = 5 the calcium term C_N/(K_m + C_N) is ≈ 0.97 either way,
+so ±30 % K_m moves the force by ~1 %); ``strength-30`` / ``strength+30`` the plant's FES
+strength (every muscle's force scale) × 0.7 / × 1.3, the model's nominal. Printed per case::
 
     BENCHMARK nmpc <case> median_ms= p95_ms= max_ms= misses= rmse_200_rad_s= rmse_300_rad_s=
         mean_activation= (quadriceps γ over t1, Ramos's measure) wall_s=
@@ -32,7 +34,8 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 CASES = {"none": (), "noise": ("noise=5",), "load": ("load=2",),
-         "fatigue": ("fatigue=ramos2017",), "km-30": ("km=0.7",), "km+30": ("km=1.3",)}
+         "fatigue": ("fatigue=ramos2017",), "km-30": ("km=0.7",), "km+30": ("km=1.3",),
+         "strength-30": ("strength=0.7",), "strength+30": ("strength=1.3",)}
 
 
 def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5):

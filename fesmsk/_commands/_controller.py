@@ -8,7 +8,8 @@ viscous crank damping VALUE N·m·s/rad (Ramos: 1–5); ``fatigue[=ramos2017]`` 
 (``ramos2017`` first-order T_f = T_r = 30 s, ``ramos2017-60`` T_r = 60 s, ``riener`` Riener
 fitness (Abdulla 2021 eq. 9–11), ``ding2003`` Ding 2003 fatigue of A, τ1, K_m);
 ``scale[=1.70]`` the subject scaled to VALUE m (mass kept); ``km[=1.3]`` every muscle's Ding
-K_m multiplied by VALUE in the plant only (an NMPC model mismatch).
+K_m multiplied by VALUE in the plant only, ``strength[=0.7]`` the plant's FES strength (force
+scale) multiplied by VALUE (NMPC model mismatches).
 """
 
 from __future__ import annotations
@@ -96,7 +97,8 @@ def add_controller_args(p) -> None:
                    help="ideal sensor: first-order cadence filter time constant (default 0)")
     r.add_argument("--disturbance", action="append", default=[], metavar="KIND[=VALUE]",
                    help="noise[=5 deg], load[=3 N m s/rad], fatigue[=ramos2017|ramos2017-60|"
-                        "riener|ding2003], scale[=1.70 m], km[=1.3] (plant K_m factor); "
+                        "riener|ding2003], scale[=1.70 m], km[=1.3] (plant K_m factor), strength[=0.7] "
+                        "(plant force factor); "
                         "repeatable")
     r.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True), default=0,
                    help="noise seed (default 0)")

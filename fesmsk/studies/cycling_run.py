@@ -229,6 +229,9 @@ def build_cycling_run(run):
         spec = dataclasses.replace(spec, muscles=tuple(
             dataclasses.replace(m, ding=dataclasses.replace(m.ding, km=m.ding.km * dist["km"]))
             for m in spec.muscles))
+    if "strength" in dist:                 # plant-only force-scale mismatch
+        spec = dataclasses.replace(spec, fes_strength=min(1.0, spec.fes_strength
+                                                          * dist["strength"]))
     if dist.get("load"):                   # Ramos 2017 sec. 4.3.2: extra crank damping
         g = spec.geometry
         load = dataclasses.replace(g.load, viscous_Nms_per_rad=g.load.viscous_Nms_per_rad

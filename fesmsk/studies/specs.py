@@ -52,7 +52,8 @@ TUNED_KEYS = ("controller", "kp", "ki", "kd", "a_c1_rad_s", "g_e", "g_de", "incr
 #: pid on Rothe's windows 0.089 / 0.071 is better than Ramos's qhg-pid (0.036 / 0.238): none
 FAMILY_PRESETS = {"pi": "qhg-pi", "fuzzy": "qhg-fuzzy-pi", "oscillator": "qhg-pi-osc-crank"}
 #: disturbance kind -> default value (Ramos 2017 sec. 4.3)
-DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70, "km": 1.3}
+DISTURBANCE_KINDS = {"noise": 5.0, "load": 3.0, "fatigue": "ramos2017", "scale": 1.70, "km": 1.3,
+                     "strength": 0.7}
 
 
 #: accepted ranges of the cycle seat fields (SI; the geometry's own feasibility check follows);
@@ -389,8 +390,9 @@ class ControllerSpec:
 def check_disturbances(items, field: str = "disturbances") -> dict:
     """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m, 'km': factor} of
     ``KIND[=VALUE]`` items (Ramos 2017 sec. 4.3; ``km``: every muscle's Ding K_m in the plant
-    multiplied by VALUE, a model mismatch for the NMPC whose model keeps it; InputError naming
-    the item and the allowed values)."""
+    multiplied by VALUE, ``strength``: the plant's FES strength (the force scale a(θ) of every
+    muscle) multiplied by VALUE — model mismatches for the NMPC, whose model keeps the
+    nominal values; InputError naming the item and the allowed values)."""
     out: dict = {}
     for it in items:
         kind, _, val = str(it).partition("=")
@@ -415,8 +417,9 @@ def check_disturbances(items, field: str = "disturbances") -> dict:
         check_range(f"{field} load", out["load"], 0.0, 50.0, "N m s/rad")
     if "scale" in out:
         check_range(f"{field} scale", out["scale"], 1.0, 2.3, "m")
-    if "km" in out:
-        check_range(f"{field} km", out["km"], 0.2, 5.0)
+    for k in ("km", "strength"):
+        if k in out:
+            check_range(f"{field} {k}", out[k], 0.2, 5.0)
     return out
 
 
