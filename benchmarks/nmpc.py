@@ -13,7 +13,9 @@ crank damping; ``fatigue`` Ramos's first-order fatigue (T_f = T_r = 30 s) in the
 ``km-30`` / ``km+30`` every muscle's K_m × 0.7 / × 1.3 in the plant only (the model keeps the
 nominal K_m; with Coelho 2025's R0 = 5 the calcium term C_N/(K_m + C_N) is ≈ 0.97 either way,
 so ±30 % K_m moves the force by ~1 %); ``strength-30`` / ``strength+30`` the plant's FES
-strength (every muscle's force scale) × 0.7 / × 1.3, the model's nominal. Printed per case::
+strength (every muscle's force scale) × 0.7 / × 1.3, the model's nominal; ``identified``
+(:func:`identified_case`): a synthetic subject's identified params.json as the model, its
+truth as the plant, 20 rpm for 20 s (baseline: ``--controller pi``). Printed per case::
 
     BENCHMARK nmpc <case> median_ms= p95_ms= max_ms= misses= rmse_200_rad_s= rmse_300_rad_s=
         mean_activation= (quadriceps γ over t1, Ramos's measure) wall_s=
@@ -60,14 +62,68 @@ def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5):
     return out
 
 
+def identified_case(mode="rti", horizon_s=0.5, rpm=20.0, law="nmpc"):
+    """The identified-model-on-truth case: one synthetic subject (seed 7, Coelho 2025 protocol +
+    frequency series) identified by ``fesmsk identify``; the plant is its truth
+    (:func:`~fesmsk.ocp.identification.synthetic.truth_as_identification`), the NMPC's model
+    the identified params.json; constant ``rpm`` for 20 s (the knee-torque subject's range)."""
+    import json
+    import tempfile
+    from pathlib import Path
+
+    from fesmsk.cli import main as cli
+    from fesmsk.ocp.identification.synthetic import truth_as_identification
+    from fesmsk.sim import simulate
+    from fesmsk.studies.specs import (ControllerSpec, CyclingRun, IdentifiedSubject,
+                                      ReferenceSpec, SubjectSpec)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        cli(["data", "synth", "--subjects", "1", "--seed", "7", "--out", str(tmp / "data"),
+             "--protocol", "coelho2025+frequency"])
+        cli(["identify", str(tmp / "data"), "--out", str(tmp / "ident"), "--workers", "0",
+             "--no-plot", "--no-progress"])
+        params = json.loads((tmp / "ident" / "S001" / "params.json").read_text())
+        truth = json.loads((tmp / "data" / "S001" / "truth.json").read_text())
+    ctrl = (ControllerSpec(law="nmpc", nmpc_mode=mode, horizon_s=horizon_s,
+                           model=IdentifiedSubject(params, "S001/params.json"))
+            if law == "nmpc" else ControllerSpec(law="pi"))
+    run = CyclingRun(subject=SubjectSpec(identified=IdentifiedSubject(
+        truth_as_identification(params, truth), "S001 truth")),
+        reference=ReferenceSpec(profile="constant", cadence_rpm=rpm), controller=ctrl,
+        duration_s=20.0).resolved()
+    plant, _, program, opts, _ = run.build()
+    t0 = time.perf_counter()
+    tr = simulate(plant, program, opts)
+    w = tr.metrics["windows"][0]
+    out = {"rmse_rad_s": w["rmse_rad_s"], "wall_s": time.perf_counter() - t0,
+           "mean_activation": w["mean_activation"].get("quadriceps", float("nan"))}
+    if hasattr(program, "solve_statistics"):
+        out.update(program.solve_statistics())
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--cases", default=",".join(CASES))
+    p.add_argument("--cases", default=",".join([*CASES, "identified"]))
     p.add_argument("--mode", choices=("rti", "full"), default="rti")
     p.add_argument("--horizon-s", type=float, default=0.5)
     p.add_argument("--no-baseline", action="store_true", help="skip the QHG-PI runs")
     a = p.parse_args(argv)
     for case in a.cases.split(","):
+        if case == "identified":
+            r = identified_case(a.mode, a.horizon_s)
+            print(f"BENCHMARK nmpc identified-on-truth median_ms={r['median_ms']:.2f} "
+                  f"p95_ms={r['p95_ms']:.2f} max_ms={r['max_ms']:.2f} "
+                  f"misses={r['budget_misses']} rmse_20rpm_rad_s={r['rmse_rad_s']:.4f} "
+                  f"mean_activation={r['mean_activation']:.3f} mode={a.mode} "
+                  f"wall_s={r['wall_s']:.1f}", flush=True)
+            if not a.no_baseline:
+                b = identified_case(rpm=20.0, law="pi")
+                print(f"BASELINE pi identified-on-truth rmse_20rpm_rad_s={b['rmse_rad_s']:.4f} "
+                      f"mean_activation={b['mean_activation']:.3f}  ratio nmpc/pi RMSE "
+                      f"{r['rmse_rad_s'] / b['rmse_rad_s']:.2f}", flush=True)
+            continue
         dist = CASES[case]
         r = run_case(dist, "nmpc", a.mode, a.horizon_s)
         print(f"BENCHMARK nmpc {case} median_ms={r['median_ms']:.2f} p95_ms={r['p95_ms']:.2f} "

@@ -241,3 +241,39 @@ def test_nmpc_spec_errors_name_the_field():
     with pytest.raises(InputError, match="mode"):
         NMPCOptions(mode="sqp")
     assert dataclasses.replace(NMPCOptions(), mode="full").mode == "full"
+
+
+def test_truth_as_identification_builds_the_true_subject(tmp_path):
+    """The identified-model-on-truth case's plant: a synthetic subject's truth in params.json
+    form is accepted by the identification checks and carries the truth.json values (τ1, τ2,
+    K_m; a(θ) through the true values at the protocol's knee angles)."""
+    from fesmsk.cli import main
+    from fesmsk.ocp.identification.synthetic import truth_as_identification
+    from fesmsk.studies.specs import IdentifiedSubject
+
+    assert main(["data", "synth", "--subjects", "1", "--seed", "7", "--out",
+                 str(tmp_path / "d"), "--protocol", "coelho2025+frequency"]) == 0
+    assert main(["identify", str(tmp_path / "d"), "--out", str(tmp_path / "i"), "--workers",
+                 "0", "--no-plot", "--no-progress"]) == 0
+    params = json.loads((tmp_path / "i" / "S001" / "params.json").read_text())
+    truth = json.loads((tmp_path / "d" / "S001" / "truth.json").read_text())
+    subj = IdentifiedSubject(truth_as_identification(params, truth), "truth")
+    for g, m in subj.muscles.items():
+        t = truth["muscles"][g]
+        assert (m.tau1_s, m.tau2_s, m.km) == (t["tau1_s"], t["tau2_s"], t["km"])
+        knees = np.radians(m.a_theta_knee_deg)
+        a = np.polynomial.polynomial.polyval(knees, m.a_theta_poly_N_per_s)
+        expect = [t["a_N_per_s_at_knee_deg"][str(int(round(k)))] for k in m.a_theta_knee_deg]
+        np.testing.assert_allclose(a, expect, rtol=1e-8)
+    # the identified estimate is close to, but not, the truth (the mismatch being tested)
+    est = IdentifiedSubject(params, "p").muscles["quadriceps"]
+    assert est.tau1_s != truth["muscles"]["quadriceps"]["tau1_s"]
+
+
+def test_nmpc_weighting_follows_the_plant_channels():
+    from fesmsk.control.nmpc import NMPC_PRESETS, NMPCOptions, preset_for
+    assert preset_for(("quadriceps", "hamstrings", "gluteals")) == "quad-sparing"
+    assert preset_for(("quadriceps", "hamstrings")) == "tracking"
+    d = NMPCOptions()
+    assert {"effort_weight": d.effort_weight, "group_effort": d.group_effort} == \
+        NMPC_PRESETS["quad-sparing"]

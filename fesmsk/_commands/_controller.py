@@ -34,6 +34,9 @@ def add_controller_args(p) -> None:
     c.add_argument("--nmpc-mode", choices=("rti", "full"), default=None,
                    help="nmpc: rti = one SQP iteration per pulse (default, real time), full = "
                         "iterate to convergence")
+    c.add_argument("--nmpc-preset", choices=("quad-sparing", "tracking"), default=None,
+                   help="nmpc weighting: quad-sparing (quadriceps effort x 20, the default with "
+                        "Q, H and G channels) or tracking (the default otherwise)")
     c.add_argument("--model-params", default=None, metavar="PARAMS_JSON", type=input_path,
                    help="nmpc: the identified subject the controller predicts with (default: "
                         "the simulated subject without the run's disturbances)")

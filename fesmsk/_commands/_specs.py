@@ -54,7 +54,7 @@ def controller_spec(args, tuned: dict | None = None):
     kw = _given(args, "controller", "controller_base", "controller_preset", "kp", "ki", "kd", "a_c1", "intensity",
                 "braking_gain", "anti_windup", "ts_s", "channels", "delay_s", "frequency_hz",
                 "max_pulse_width_us", "us_per_percent", "hill_climb", "hill_climb_step_deg",
-                "sensor", "filter_s", "seed", "horizon_s", "nmpc_mode",
+                "sensor", "filter_s", "seed", "horizon_s", "nmpc_mode", "nmpc_preset",
                 rename={"controller": "law", "controller_base": "base",
                         "controller_preset": "preset",
                         "a_c1": "a_c1_rad_s"})

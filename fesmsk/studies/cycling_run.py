@@ -118,7 +118,8 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
     """The :class:`~fesmsk.control.nmpc.NMPCProgram` of a ``law="nmpc"`` spec: its model is
     ``ctrl.model`` (an identified subject on the same cycle), else ``model`` (the run's plant
     before its disturbances), else ``plant``."""
-    from fesmsk.control.nmpc import NMPCOptions, NMPCProgram  # noqa: PLC0415
+    from fesmsk.control.nmpc import (NMPC_PRESETS, NMPCOptions, NMPCProgram,  # noqa: PLC0415
+                                     preset_for)
     from fesmsk.control.sensors import IdealSensor, NoisySensor  # noqa: PLC0415
     from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
     from fesmsk.control.build import plant_channels  # noqa: PLC0415
@@ -139,8 +140,10 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
         sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
     chans = tuple(f"{c}_{s}" for s in ("r", "l") for c in channel_set(ctrl.channels)
                   if c in plant_channels(model))
+    preset = ctrl.nmpc_preset or preset_for(plant_channels(model))
     return NMPCProgram(model, chans, sensor, stim, profile,
-                       NMPCOptions(horizon_s=ctrl.horizon_s, mode=ctrl.nmpc_mode))
+                       NMPCOptions(horizon_s=ctrl.horizon_s, mode=ctrl.nmpc_mode,
+                                   preset=preset, **NMPC_PRESETS[preset]))
 
 
 def build_program(ctrl, plant, profile, disturbances: dict):

@@ -319,7 +319,8 @@ class ControllerSpec:
     ``braking_gain`` None: 0.59 (QHG-PI). Windows: Rothe 2001's for ``delay_s``, left = right
     + 180°. Stimulator: ``frequency_hz``, ``max_pulse_width_us``, ``us_per_percent``.
     ``law="nmpc"`` (:mod:`fesmsk.control.nmpc`): receding horizon ``horizon_s``, ``nmpc_mode``
-    rti (one SQP iteration per pulse) or full; ``model`` the identified subject the controller
+    rti (one SQP iteration per pulse) or full; ``nmpc_preset`` its weighting (None: quad-sparing
+    on a plant with quadriceps, hamstrings and gluteals, else tracking); ``model`` the identified subject the controller
     predicts with (None: the simulated subject without the run's disturbances); windows,
     gains and ``ts_s`` do not apply (it samples at every pulse)."""
 
@@ -347,12 +348,15 @@ class ControllerSpec:
     seed: int = 0
     horizon_s: float = 0.5
     nmpc_mode: Literal["rti", "full"] = "rti"
+    nmpc_preset: Literal["quad-sparing", "tracking"] | None = None
     model: IdentifiedSubject | None = None
 
     def __post_init__(self):
         check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
         if self.nmpc_mode not in ("rti", "full"):
             raise InputError("nmpc_mode", self.nmpc_mode, "rti or full")
+        if self.nmpc_preset not in (None, "quad-sparing", "tracking"):
+            raise InputError("nmpc_preset", self.nmpc_preset, "quad-sparing or tracking")
         for n in ("kp", "ki", "kd"):
             _opt_range(n, getattr(self, n), 0.0, 100.0)
         _opt_range("a_c1_rad_s", self.a_c1_rad_s, 0.0, 100.0, "rad/s")

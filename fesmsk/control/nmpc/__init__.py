@@ -14,7 +14,9 @@ does not import it, and the simulator sees only the controller interface.
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon, condense
 from fesmsk.control.nmpc.model import IntervalModel
 from fesmsk.control.nmpc.observer import CrankEKF, ObserverTuning
-from fesmsk.control.nmpc.program import NMPC_MODES, NMPCOptions, NMPCProgram
+from fesmsk.control.nmpc.program import (NMPC_MODES, NMPC_PRESETS, NMPCOptions, NMPCProgram,
+                                        preset_for)
 
 __all__ = ["IntervalModel", "LeastSquaresCost", "RecedingHorizon", "condense", "CrankEKF",
-           "ObserverTuning", "NMPCOptions", "NMPCProgram", "NMPC_MODES"]
+           "ObserverTuning", "NMPCOptions", "NMPCProgram", "NMPC_MODES", "NMPC_PRESETS",
+           "preset_for"]

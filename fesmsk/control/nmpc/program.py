@@ -16,11 +16,13 @@ pulse (T_s = 1/f). At pulse k (time t_k):
 Cost of the horizon from node 0 = t_{k+1} (N intervals of h = 1/f; SI, physical states):
 
     J = w_c/N Σ_{j=1..N} (θ̇_j − r_j)² + w_T (θ̇_N − r_N)²
-        + w_e/(N n_d) Σ_j Σ_c ũ_{j,c}² + w_co/(N n_pairs) Σ_j Σ_pairs (ũ_r ũ_l)²
+        + w_e/(N n_d) Σ_j Σ_c g_c ũ_{j,c}² + w_co/(N n_pairs) Σ_j Σ_pairs (ũ_r ũ_l)²
         [+ w_p ((W_N − W_0)/(N h) − P*)²/P*²]
 
 ũ = (p_d(ρ) − p_d0)/(p_max − p_d0) the channel's pulse width normalised to the stimulator's
-range (0 for an off pulse, 1 at ``max_pulse_width_us``), r the reference profile read ahead
+range (0 for an off pulse, 1 at ``max_pulse_width_us``), g_c a per-group factor (default
+quadriceps × 20: the quadriceps carry most of the pedalling power and fatigue first, so the
+default shares the work out to the hamstrings and gluteals), r the reference profile read ahead
 (the protocol is known in advance). The terminal term stands in for the cost beyond the
 horizon (the choice, with the measured alternatives, in docs/control.md "NMPC"). Decisions:
 one amplitude control ρ per stimulation *channel* (both muscles of a channel share the
@@ -46,17 +48,14 @@ from fesmsk.control.stimulation import StimulationController
 from fesmsk.errors import InputError, check_choice, check_range
 from fesmsk.muscles.channels import split_side, with_side
 
-__all__ = ["NMPCOptions", "NMPCProgram", "NMPC_MODES"]
+__all__ = ["NMPCOptions", "NMPCProgram", "NMPC_MODES", "NMPC_PRESETS", "preset_for"]
 
 NMPC_MODES = ("rti", "full")
-#: ε of the pseudo-L1 effort (normalised width; the cost is quadratic below ~ε)
-EFFORT_EPS = 1e-4
-#: δ of the charge effort's smoothed on/off step ρ/(ρ + δ)
-CHARGE_DELTA = 0.05
-#: a decision whose normalised width ũ is below this is delivered as no pulse: a pulse within
-#: 7 µs of p_d0 sets A < 4 % of a(θ) but would count as a full p_d0-wide pulse in the
-#: delivered charge and in Ramos's activation γ (docs/control.md "NMPC")
-OFF_BELOW = 0.02
+#: a decision whose normalised width ũ is below this is delivered as no pulse: ũ < 0.08 is a
+#: width under p_d0 + 30 µs (161 µs at 500 µs full scale), A < 14 % of a(θ), yet it would
+#: count as ≥ 131 µs of charge and γ ≥ 0.26 in Ramos's activation measure; dropping these
+#: tails lowered the quadriceps γ 0.42 → 0.32 at equal tracking (docs/control.md "NMPC")
+OFF_BELOW = 0.08
 
 
 @dataclass(frozen=True)
@@ -67,7 +66,9 @@ class NMPCOptions:
     (one SQP iteration per pulse) or ``full`` (to ``tol``, at most ``max_iterations``);
     weights (dimensionless by the normalisations of the module docstring):
     ``cadence_weight`` w_c, ``terminal_weight`` w_T, ``effort_weight`` w_e,
-    ``coactivation_weight`` w_co, ``power_weight`` w_p with ``power_W`` P*;
+    ``coactivation_weight`` w_co, ``power_weight`` w_p with ``power_W`` P*; ``group_effort``
+    ((group, g), …) factors of w_e per channel group; ``off_below``: ũ under which a pulse is
+    not sent;
     ``solve_every``: solve at every n-th pulse; ``budget_s``: computation budget per pulse
     (None: one pulse period); ``qp_solver``: a CasADi conic plugin; ``n_substeps``: RK4
     substeps per interval of the model; ``observer``: use the EKF (False: the true state is
@@ -78,8 +79,9 @@ class NMPCOptions:
     mode: str = "rti"
     cadence_weight: float = 1e4
     terminal_weight: float = 1e3
-    effort_weight: float = 10.0
-    effort_norm: str = "l2"
+    effort_weight: float = 100.0
+    group_effort: tuple = (("quadriceps", 20.0),)
+    off_below: float = OFF_BELOW
     coactivation_weight: float = 10.0
     power_weight: float = 0.0
     power_W: float = 20.0
@@ -92,12 +94,14 @@ class NMPCOptions:
     observer: bool = True
     startup_iterations: int = 30
     codegen: str | None = None
+    preset: str = ""
     tuning: ObserverTuning | None = field(default=None, compare=False)
 
     def __post_init__(self):
         check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
         check_choice("mode", self.mode, NMPC_MODES)
-        check_choice("effort_norm", self.effort_norm, ("charge", "l1", "l2"))
+        for g, v in self.group_effort:
+            check_range(f"group_effort[{g}]", v, 0.0, 1e6)
         for n in ("cadence_weight", "terminal_weight", "effort_weight", "coactivation_weight",
                   "power_weight"):
             check_range(n, getattr(self, n), 0.0, 1e9)
@@ -107,9 +111,29 @@ class NMPCOptions:
             check_range("budget_s", self.budget_s, 0.0, 10.0, "s")
         check_range("max_iterations", self.max_iterations, 1, 1000)
         check_range("n_substeps", self.n_substeps, 1, 16)
+        check_range("off_below", self.off_below, 0.0, 1.0)
 
     def describe(self) -> dict:
         return {k: v for k, v in self.__dict__.items() if k != "tuning"}
+
+
+#: named weightings (measured on the Ramos protocol and on an identified subject's
+#: knee-torque plant, docs/control.md "NMPC"): ``quad-sparing`` (the quadriceps effort × 20,
+#: the work shared out to hamstrings and gluteals: quadriceps γ 0.22 at RMSE 0.014 / 0.029
+#: rad/s) needs all three groups; ``tracking`` (effort 10, no group factor: RMSE 0.001 / 0.004
+#: at quadriceps γ 0.42) is what a plant with quadriceps and hamstrings only can use (the
+#: identified subject: 0.049 rad/s at 20 rpm against 0.075 with quad-sparing)
+NMPC_PRESETS = {
+    "quad-sparing": {"effort_weight": 100.0, "group_effort": (("quadriceps", 20.0),)},
+    "tracking": {"effort_weight": 10.0, "group_effort": ()},
+}
+
+
+def preset_for(plant_channels) -> str:
+    """The default weighting of a plant: ``quad-sparing`` with quadriceps, hamstrings and
+    gluteals, ``tracking`` otherwise."""
+    return ("quad-sparing" if {"quadriceps", "hamstrings", "gluteals"} <= set(plant_channels)
+            else "tracking")
 
 
 def _channel_map(plant, channels):
@@ -207,16 +231,9 @@ class NMPCProgram(StimulationController):
                  math.sqrt(o.terminal_weight) * (w[:, N] - ref[:, N])]
         u = self._u_norm(D)
         nd = len(self.decisions)
-        if o.effort_norm == "charge":       # ≈ the delivered width p_d/p_max, offset included
-            rho = ca.vec(D)
-            off = ca.repmat(ca.DM(self._pd0 / self._wmax), N, 1)
-            slope = ca.repmat(ca.DM((self._wmax - self._pd0) / self._wmax), N, 1)
-            g = rho / (rho + CHARGE_DELTA) * off + slope * ca.vec(u)
-            eff = ca.sqrt(g + EFFORT_EPS) - math.sqrt(EFFORT_EPS)
-        elif o.effort_norm == "l1":         # pseudo-L1: (√(ũ+ε) − √ε)² ≈ ũ for ũ ≫ ε
-            eff = ca.sqrt(ca.vec(u) + EFFORT_EPS) - math.sqrt(EFFORT_EPS)
-        else:
-            eff = ca.vec(u)
+        gw = np.array([dict(o.group_effort).get(split_side(c)[0], 1.0)
+                       for c in self.decisions])
+        eff = ca.vec(u * ca.repmat(ca.DM(np.sqrt(gw)), 1, N))
         parts.append(math.sqrt(o.effort_weight / (N * nd)) * eff)
         pairs = [(i, self.decisions.index(with_side(split_side(c)[0], "l")))
                  for i, c in enumerate(self.decisions) if split_side(c)[1] == "r"
@@ -249,7 +266,7 @@ class NMPCProgram(StimulationController):
         """Muscle pulse widths (s) of decisions ``d``: off pulses at the minimum width."""
         d = np.asarray(d, float)
         u = np.asarray(self._u_norm(d[:, None])).ravel()
-        rho = self.S @ np.where(u >= OFF_BELOW, d, 0.0)
+        rho = self.S @ np.where(u >= self.options.off_below, d, 0.0)
         w = self.model_plant.widths_of_controls(rho)
         return np.where(rho > 0.0, w, 1e-9)
 

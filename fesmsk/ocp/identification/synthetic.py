@@ -293,3 +293,41 @@ def synthesize(out_dir: str | Path, n_subjects: int, seed: int, noise_Nm: float 
         write_json(folder / "truth.json", truth)
         out.append(folder)
     return out
+
+
+def truth_as_identification(params: dict, truth: dict) -> dict:
+    """An identification document (``params.json`` format) carrying a synthetic subject's
+    *truth* instead of its estimates: ``params`` is the subject's identification result
+    (its layout, fixed values and body), ``truth`` its truth.json. τ1, τ2, K_m are the true
+    values, a(θ) the true a_max cos(π(θ − θ0)/Δθ) at the result's knee angles with the
+    interpolating polynomial in knee rad refitted through them (the degree of the result's),
+    delay and drift 0. The plant built from it is the subject the data came from, e.g. the
+    plant under a controller whose model is the identified ``params`` (docs/control.md)."""
+    import copy  # noqa: PLC0415
+
+    doc = copy.deepcopy(params)
+    doc["provenance"] = {**(doc.get("provenance") or {}),
+                         "truth_of": params.get("subject_id", ""),
+                         "note": "synthetic truth in identification format "
+                                 "(fesmsk.ocp.identification.synthetic.truth_as_identification)"}
+    for group, rec in doc["muscles"].items():
+        tru = truth["muscles"][group]
+        par = rec["parameters"]
+        for name in ("tau1_s", "tau2_s", "km"):
+            par[name] = {**par[name], "estimate": float(tru[name])}
+            par[name].pop("ci95", None)
+        for name in ("delay_s", "drift_per_s"):
+            if name in par:
+                par[name] = {**par[name], "estimate": 0.0}
+        at = rec["a_theta"]
+        knees = np.asarray(at["knee_deg"], float)
+        table = {float(k): float(v) for k, v in tru["a_N_per_s_at_knee_deg"].items()}
+        a_true = np.array([table[min(table, key=lambda k, q=q: abs(k - q))] for q in knees])
+        deg = len(at["poly_N_per_s"]) - 1
+        poly = np.polynomial.polynomial.polyfit(np.radians(knees), a_true, deg)
+        at.update(estimate_N_per_s=a_true.tolist(), poly_N_per_s=poly.tolist(),
+                  poly_at_knee_deg_N_per_s=np.polynomial.polynomial.polyval(
+                      np.radians(knees), poly).tolist())
+        at.pop("poly_ci95_halfwidth_N_per_s", None)
+        at.pop("se_N_per_s", None)
+    return doc
