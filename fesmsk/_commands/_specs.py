@@ -88,6 +88,9 @@ def cycling_run(args, tuned: dict | None = None, muscles=None):
     kw = _given(args, "duration_s", "initial_cadence_rpm", "max_step_s")
     if muscles is not None:
         kw["muscles"] = tuple(muscles)
+    if getattr(args, "uncertainty", None):
+        kw["uncertainty_draws"] = int(args.uncertainty)
+        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
     return CyclingRun(subject=subject_spec(args), reference=reference_spec(args),
                       ergometer=cycle_spec(args), controller=controller_spec(args, tuned),
                       disturbances=tuple(dist), **kw)

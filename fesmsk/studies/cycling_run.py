@@ -282,6 +282,7 @@ class CyclingResult:
     trajectory: object
     subject: dict
     disturbances: dict
+    uncertainty: dict | None = None          # propagate_cycling's result (draws)
 
     @property
     def metrics(self) -> dict:
@@ -325,7 +326,8 @@ class CyclingResult:
                 "metrics": self.trajectory.metrics,
                 "targets": self.targets(),
                 **({"nmpc": self.program.solve_statistics()}
-                   if hasattr(self.program, "solve_statistics") else {})}
+                   if hasattr(self.program, "solve_statistics") else {}),
+                **({"uncertainty": self.uncertainty["summary"]} if self.uncertainty else {})}
 
     def write(self, out) -> Path:
         """Write the result's files into folder ``out`` (an output set's temporary folder)."""
@@ -353,8 +355,37 @@ class CyclingResult:
         if getattr(getattr(ctl, "law", None), "name", "") == "fuzzy":
             from fesmsk.control.fuzzy import plot_surface  # noqa: PLC0415
             plot_surface(self.program.controller.law, out / "fuzzy_surface.png")
+        if self.uncertainty:
+            write_uncertainty(self, out)
         write_spec(out / SPEC_FILE, self.spec)
         return out
+
+
+def write_uncertainty(res, out) -> None:
+    """uncertainty_bands.csv (t, cadence 2.5/50/97.5 %, the nominal run), uncertainty_draws.csv
+    (one row per draw) and uncertainty.png."""
+    import numpy as np  # noqa: PLC0415
+
+    from fesmsk.io.atomic import write_csv  # noqa: PLC0415
+    from fesmsk.viz.uncertainty_plots import plot_cadence_band  # noqa: PLC0415
+    u, tr = res.uncertainty, res.trajectory
+    t = u["t_s"]
+    if t.size:
+        nominal = np.interp(t, tr.t_s, tr.crank_velocity_rad_s)
+        write_csv(out / "uncertainty_bands.csv", columns={
+            "t_s": t, "cadence_p2_5_rad_s": u["cadence_band"][0],
+            "cadence_p50_rad_s": u["cadence_band"][1],
+            "cadence_p97_5_rad_s": u["cadence_band"][2], "cadence_nominal_rad_s": nominal})
+        plot_cadence_band(t, u["cadence_band"], tr, res.uncertainty["summary"],
+                          out / "uncertainty.png")
+    rows = []
+    for i, d in enumerate(u["draws"]):
+        row = {"draw": i, "error": d["error"], "target_met": d.get("target_met")}
+        for j, w in enumerate(d.get("windows", ())):
+            for k in ("mean_rpm", "rmse_rad_s", "mean_muscle_power_W"):
+                row[f"window{j + 1}_{k}"] = w[k]
+        rows.append(row)
+    write_csv(out / "uncertainty_draws.csv", rows)
 
 
 def filled_controller(ctrl, program):
@@ -384,7 +415,7 @@ def filled_controller(ctrl, program):
     return dataclasses.replace(ctrl, **fill) if fill else ctrl
 
 
-def run_cycling(run, progress: bool = False) -> CyclingResult:
+def run_cycling(run, progress: bool = False, workers=None, scheduler=None) -> CyclingResult:
     """Simulate a :class:`CyclingRun`; the result's spec is resolved: its duration and the
     controller's effective gains, sample time and braking gain filled in
     (:func:`filled_controller`)."""
@@ -392,5 +423,11 @@ def run_cycling(run, progress: bool = False) -> CyclingResult:
     run = run.resolved()
     plant, subj, program, opts, dist = build_cycling_run(run)
     traj = simulate(plant, program, opts, progress=progress)
+    unc = None
+    if run.uncertainty_draws:
+        from fesmsk.studies.uncertainty import propagate_cycling  # noqa: PLC0415
+        unc = propagate_cycling(dataclasses.replace(run, uncertainty_draws=0),
+                                run.uncertainty_draws, run.uncertainty_seed, workers,
+                                scheduler, progress)
     run = dataclasses.replace(run, controller=filled_controller(run.controller, program))
-    return CyclingResult(run, plant, program, traj, subj, dist)
+    return CyclingResult(run, plant, program, traj, subj, dist, unc)

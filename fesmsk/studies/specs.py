@@ -435,7 +435,9 @@ class CyclingRun:
     ``load[=N m s/rad]``, ``fatigue[=model]``, ``scale[=m]``) and integration options.
 
     ``duration_s`` None: the reference profile's; ``initial_cadence_rpm`` None: the first
-    reference level (a rolling start as with Rothe 2001's start-up motor)."""
+    reference level (a rolling start as with Rothe 2001's start-up motor).
+    ``uncertainty_draws`` N > 0 (an identified subject): also run N draws of the subject from
+    its params.json covariance (``uncertainty_seed``; :mod:`fesmsk.studies.uncertainty`)."""
 
     subject: SubjectSpec
     reference: ReferenceSpec = field(default_factory=lambda: ReferenceSpec(profile="ramos2017"))
@@ -447,9 +449,17 @@ class CyclingRun:
     max_step_s: float = 5e-4
     muscles: tuple[str, ...] = tuple(f"{m}_{s}" for s in ("r", "l") for m in (
         "rect_fem", "vasti", "hamstrings", "bifemsh", "glut_max"))
+    uncertainty_draws: int = 0
+    uncertainty_seed: int = 0
 
     def __post_init__(self):
         check_disturbances(self.disturbances)
+        check_range("uncertainty_draws", self.uncertainty_draws, 0, 100000)
+        check_range("uncertainty_seed", self.uncertainty_seed, 0, 2 ** 32 - 1)
+        if self.uncertainty_draws and self.subject.identified is None:
+            raise InputError("uncertainty_draws", self.uncertainty_draws,
+                             "0 without an identified subject (the draws come from its "
+                             "params.json covariance)")
         _opt_range("duration_s", self.duration_s, 1e-3, 3600.0, "s")
         _opt_range("initial_cadence_rpm", self.initial_cadence_rpm, -200.0, 200.0, "rpm")
         check_range("max_step_s", self.max_step_s, 1e-6, 5e-3, "s")
@@ -468,10 +478,11 @@ class CyclingRun:
         from fesmsk.studies.cycling_run import build_cycling_run  # noqa: PLC0415
         return build_cycling_run(self)
 
-    def run(self, progress: bool = False):
-        """Simulate; the :class:`~fesmsk.studies.cycling_run.CyclingResult`."""
+    def run(self, progress: bool = False, workers=None, scheduler=None):
+        """Simulate (and its ``uncertainty_draws`` on ``workers`` / a Dask ``scheduler``); the
+        :class:`~fesmsk.studies.cycling_run.CyclingResult`."""
         from fesmsk.studies.cycling_run import run_cycling  # noqa: PLC0415
-        return run_cycling(self, progress=progress)
+        return run_cycling(self, progress=progress, workers=workers, scheduler=scheduler)
 
 
 def _coelho_muscles():

@@ -17,6 +17,22 @@ def _est(e, level):
     return e.as_dict(level)
 
 
+def covariance_dict(r) -> dict | None:
+    """The joint covariance of τ1, τ2, K_m and the a(θ) polynomial (strict JSON; None when the
+    result has none), see :func:`fesmsk.ocp.identification.steps.joint_covariance`."""
+    if not r.joint_cov:
+        return None
+    names, S = r.joint_cov
+    if not np.all(np.isfinite(S)):
+        return None
+    return {"names": list(names), "matrix": [list(map(float, row)) for row in S],
+            "method": f"{r.step1.cov_method} (step 1) + step 2 at fixed step 1, propagated "
+                      "through d a_theta / d(tau1, tau2, km); force scales, offsets, delay "
+                      "and drift marginalised",
+            "units": ["s", "s", "1"][:len(names) - len(r.poly)] + ["N/s per rad^k"] *
+                     len(r.poly)}
+
+
 def muscle_dict(r) -> dict:
     """JSON-ready identification result of one muscle (see docs/identification.md)."""
     lv = r.step1.level
@@ -45,6 +61,7 @@ def muscle_dict(r) -> dict:
             "poly_at_knee_deg_N_per_s": list(map(float, r.a_of(r.knee_rad))),
             f"poly_{key}_halfwidth_N_per_s": list(map(float, ci_a)),
         },
+        "covariance": covariance_dict(r),
         "step1_force_scales": {e.name: _est(e, lv) for e in r.step1.estimates
                                if e.name.startswith("a_")},
         "fixed": {"pd0_s": r.base.pd0_s, "pdt_s": r.base.pdt_s, "tauc_s": r.base.tauc_s,

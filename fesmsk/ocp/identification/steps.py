@@ -127,6 +127,7 @@ class MuscleResult:
     session0_s: float = math.nan                 # session time the drift is counted from
     rounds: dict = field(default_factory=dict)   # solve / re-grid rounds per step
     delay_note: str = ""                         # why the delay was not identified, if not
+    joint_cov: tuple = ()                        # (names, matrix): τ1, τ2, K_m, a(θ) poly
 
     @property
     def outlier_fraction(self) -> float:
@@ -270,6 +271,28 @@ def step2(grids, core_values: dict, cfg: IdentificationConfig, ds=None, warm=Non
     core = [_fixed(n, float(core_values[n]), s) for n, s in zip(CORE, (0.1, 0.1, 0.1, 0.01,
                                                                        1e-4))]
     return _fit_contractions(grids, core, b, cfg, "step 2 (a at each angle)", None, ds, warm)
+
+
+def joint_covariance(fit1, fit2, knee_rad, C_core, poly_cov, degree) -> tuple:
+    """(names, Σ) of the joint covariance of τ1, τ2, K_m (those step 1 identified) and the
+    a(θ) polynomial coefficients: step 2's a_θ = â + S (core − ĉore) at fixed core, so
+    Cov(poly, core) = P S C_core with P the polynomial fit's linear map, and
+    Cov(poly) = P (C_a|core + S C_core Sᵀ) Pᵀ (the ``poly_cov`` the report already carries).
+    The other step-1 parameters (force scales, offsets, delay, drift) are marginalised out."""
+    names = [nm for nm in ("tau1_s", "tau2_s", "km") if nm in fit2.fixed_names
+             and nm in {e.name for e in fit1.estimates}]
+    jc = [fit2.fixed_names.index(nm) for nm in names]
+    n = len(knee_rad)
+    S = fit2.sensitivity[:n, :]
+    P = np.linalg.pinv(np.vander(knee_rad, degree + 1, increasing=True))
+    C_core_all = C_core
+    C11 = C_core_all[np.ix_(jc, jc)]
+    C21 = P @ S @ C_core_all[:, jc]
+    top = np.hstack([C11, C21.T])
+    bottom = np.hstack([C21, poly_cov])
+    names += [f"a_theta_poly_{k}" for k in range(degree + 1)]
+    Sig = np.vstack([top, bottom])
+    return tuple(names), 0.5 * (Sig + Sig.T)
 
 
 def fit_polynomial(knee_rad, a, cov_a, degree):
@@ -439,6 +462,7 @@ def identify_muscle(data, muscle: str, cfg: IdentificationConfig = Identificatio
     a_se = np.sqrt(np.diag(cov_a))
     deg = min(cfg.poly_degree, n - 1)
     poly, poly_cov = fit_polynomial(knee, a, cov_a, deg)
+    joint = joint_covariance(fit1, fit2, knee, C_core, poly_cov, deg)
     tau1, tau2, km = core["tau1_s"], core["tau2_s"], core["km"]
     f1 = peak_force_per_a(tau1, tau2, km, cfg)
     r_m = KNEE_MOMENT_ARMS_M[muscle][1]   # the moment arm every grid's gain_m was built with
@@ -466,7 +490,7 @@ def identify_muscle(data, muscle: str, cfg: IdentificationConfig = Identificatio
     res = MuscleResult(muscle, r_m, fit1, fit2, knee, a, a_se, poly, poly_cov, anderson, t_max,
                        f1, {}, None, None, g1, g2, [], tt, cfg.base, groups, cfg.n_sub,
                        sigma0, [], 0, 0, snr, drift_note, session0, {"step1": r1, "step2": r2},
-                       delay_note=delay_note)
+                       delay_note=delay_note, joint_cov=joint)
     a_fun = identified_a(poly, float(knee.min()), float(knee.max()), anderson)
     by_id = {t.trial_id: t for t in data.trials}
 

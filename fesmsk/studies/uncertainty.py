@@ -1,0 +1,206 @@
+"""Identification uncertainty carried into a prediction: draws of an identified subject.
+
+An identified subject (``params.json``) carries, per muscle group, the joint covariance Σ of
+τ1, τ2, K_m and the a(θ) polynomial coefficients (``muscles.<g>.covariance``,
+:func:`fesmsk.ocp.identification.steps.joint_covariance`). :func:`draw_subjects` draws N
+subjects from N(θ̂, Σ) — each an :class:`~fesmsk.studies.specs.IdentifiedSubject` whose
+estimates are replaced, so a draw of a study is the study's spec with its subject replaced
+(``dataclasses.replace``) and runs on the process pool or a Dask cluster like any spec.
+
+Sampling: with D = diag(√Σ_ii) and the correlation matrix D⁻¹ Σ D⁻¹ = U diag(λ) Uᵀ (λ clipped
+at 0: positive semi-definite up to the round-off of the polynomial's large coefficients),
+θ = θ̂ + D U √λ z, z ~ N(0, I), from the seed; τ1, τ2,
+K_m are redrawn until inside the ranges params.json accepts (τ ≥ 0.1 ms, K_m ≥ 1e-6: a
+truncated normal; the number redrawn is reported). A
+subject whose Σ is zero draws itself exactly (``tests/test_uncertainty.py``).
+
+:func:`propagate_cycling` runs the draws of a :class:`~fesmsk.studies.specs.CyclingRun` and
+summarises them (:func:`band`, :func:`interval`): the 2.5 / 50 / 97.5 % band of the cadence
+trace, and per metric the median and 95 % interval and the probability that the run meets
+its target (the fraction of draws whose every metric window is within the run's tolerance).
+What is *not* propagated: anthropometry, moment arms, the passive model, the fixed Ding
+constants (R0, τc, p_d0, p_dt), delay and drift (docs/uncertainty.md).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import math
+
+import numpy as np
+
+from fesmsk.errors import InputError, check_range
+
+__all__ = ["draw_subjects", "propagate_cycling", "band", "interval", "QUANTILES",
+           "POSITIVE"]
+
+#: the band's quantiles (2.5, 50, 97.5 %)
+QUANTILES = (0.025, 0.5, 0.975)
+#: parameters drawn from the normal truncated to the ranges params.json accepts
+#: (:func:`fesmsk.plants.identified.check_identification`)
+POSITIVE = {"tau1_s": (1e-4, 1.0), "tau2_s": (1e-4, 1.0), "km": (1e-6, 10.0)}
+#: redraws allowed per draw before a non-positive τ or K_m is an error
+MAX_REDRAWS = 1000
+
+
+def _parameters(rec) -> tuple[list, np.ndarray, np.ndarray]:
+    cov = rec.get("covariance")
+    if not cov:
+        raise InputError("covariance", None, "params.json has no joint covariance: "
+                         "identify the subject again with this fesmsk version")
+    names = list(cov["names"])
+    S = np.asarray(cov["matrix"], float)
+    if S.shape != (len(names), len(names)) or not np.all(np.isfinite(S)):
+        raise InputError("covariance.matrix", S.shape, f"a finite {len(names)} x {len(names)} "
+                         "matrix")
+    poly = rec["a_theta"]["poly_N_per_s"]
+    mean = []
+    for n in names:
+        if n.startswith("a_theta_poly_"):
+            mean.append(float(poly[int(n.rsplit("_", 1)[1])]))
+        else:
+            mean.append(float(rec["parameters"][n]["estimate"]))
+    return names, np.asarray(mean), 0.5 * (S + S.T)
+
+
+def draw_subjects(identified, n: int, seed: int = 0) -> tuple[list, dict]:
+    """(N drawn :class:`IdentifiedSubject`, report) of ``identified`` (module docstring).
+
+    The report says how many draws were redrawn for a non-positive τ1, τ2 or K_m."""
+    from fesmsk.studies.specs import IdentifiedSubject  # noqa: PLC0415
+
+    n = int(check_range("uncertainty draws", n, 1, 100000))
+    rng = np.random.default_rng(int(seed))
+    doc0 = identified.document
+    plans = {}
+    for g, rec in doc0["muscles"].items():
+        names, mean, S = _parameters(rec)
+        # factor the correlation matrix, not Σ: the polynomial's variances (~1e12) and τ's
+        # (~1e-8) in one eigen-decomposition leave round-off of the size of τ's variance
+        d = np.sqrt(np.clip(np.diag(S), 0.0, None))
+        inv = np.where(d > 0, 1.0 / np.where(d > 0, d, 1.0), 0.0)
+        Rm = S * np.outer(inv, inv)
+        lam, U = np.linalg.eigh(0.5 * (Rm + Rm.T))
+        plans[g] = (names, mean, d[:, None] * (U * np.sqrt(np.clip(lam, 0.0, None))))
+    redrawn = 0
+    out = []
+    for i in range(n):
+        doc = copy.deepcopy(doc0)
+        for g, (names, mean, L) in plans.items():
+            pos = [k for k, nm in enumerate(names) if nm in POSITIVE]
+            lo = np.array([POSITIVE[names[k]][0] for k in pos])
+            hi = np.array([POSITIVE[names[k]][1] for k in pos])
+            for _ in range(MAX_REDRAWS):
+                theta = mean + L @ rng.standard_normal(mean.size)
+                if np.all((theta[pos] >= lo) & (theta[pos] <= hi)):
+                    break
+                redrawn += 1
+            else:
+                raise InputError(f"muscles.{g}.covariance", "draws", "τ1, τ2 or K_m stays "
+                                 f"non-positive after {MAX_REDRAWS} draws: the interval "
+                                 "reaches far below 0")
+            _apply(doc["muscles"][g], names, theta)
+        doc["provenance"] = {**(doc.get("provenance") or {}),
+                             "uncertainty_draw": i, "uncertainty_seed": int(seed)}
+        out.append(IdentifiedSubject(doc, f"{identified.source}#draw{i}"))
+    return out, {"draws": n, "seed": int(seed), "redrawn_nonpositive": redrawn,
+                 "parameters": {g: list(p[0]) for g, p in plans.items()}}
+
+
+def _apply(rec, names, theta) -> None:
+    poly = list(rec["a_theta"]["poly_N_per_s"])
+    for nm, v in zip(names, theta):
+        if nm.startswith("a_theta_poly_"):
+            poly[int(nm.rsplit("_", 1)[1])] = float(v)
+        else:
+            rec["parameters"][nm] = {**rec["parameters"][nm], "estimate": float(v)}
+    at = rec["a_theta"]
+    knees = np.radians(np.asarray(at["knee_deg"], float))
+    vals = np.polynomial.polynomial.polyval(knees, poly)
+    at.update(poly_N_per_s=poly, poly_at_knee_deg_N_per_s=vals.tolist(),
+              estimate_N_per_s=vals.tolist())
+
+
+def band(samples, axis: int = 0) -> np.ndarray:
+    """(3, ...) the 2.5 / 50 / 97.5 % quantiles of ``samples`` along ``axis``."""
+    return np.quantile(np.asarray(samples, float), QUANTILES, axis=axis)
+
+
+def interval(values) -> dict:
+    """{'median', 'low', 'high'} of finite ``values`` (the 95 % interval), n used."""
+    v = np.asarray(values, float)
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return {"median": math.nan, "low": math.nan, "high": math.nan, "n": 0}
+    lo, med, hi = band(v)
+    return {"median": float(med), "low": float(lo), "high": float(hi), "n": int(v.size)}
+
+
+# ------------------------------------------------------------------- cycling runs
+TRACE_DT_S = 0.05
+
+
+def run_draw(run) -> dict:
+    """Metrics and the cadence trace of one drawn :class:`CyclingRun` (a pool task)."""
+    from fesmsk.errors import FesmskError  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import run_cycling  # noqa: PLC0415
+
+    try:
+        res = run_cycling(run)
+    except FesmskError as exc:
+        return {"error": str(exc) or type(exc).__name__}
+    tr = res.trajectory
+    t = np.arange(0.0, float(tr.t_s[-1]) + 1e-9, TRACE_DT_S)
+    tg = res.targets()
+    return {"error": "", "t_s": t.tolist(),
+            "cadence_rad_s": np.interp(t, tr.t_s, tr.crank_velocity_rad_s).tolist(),
+            "windows": [{"mean_rpm": w["mean_rpm"], "rmse_rad_s": w["rmse_rad_s"],
+                         "mean_muscle_power_W": w["mean_muscle_power_W"],
+                         "mean_pulse_width_us": w["mean_pulse_width_us"]}
+                        for w in tr.metrics["windows"]],
+            "target_met": bool(tg["target_met"]) if tg["windows"] else None}
+
+
+def propagate_cycling(run, n: int, seed: int = 0, workers=None, scheduler=None,
+                      progress: bool = False) -> dict:
+    """Run ``n`` draws of ``run`` (its subject must be identified) and summarise them."""
+    if run.subject.identified is None:
+        raise InputError("--uncertainty", n, "needs an identified subject (--params)")
+    from fesmsk.parallel import TaskRunner  # noqa: PLC0415
+
+    subjects, report = draw_subjects(run.subject.identified, n, seed)
+    specs = [dataclasses.replace(run, subject=dataclasses.replace(run.subject, identified=s))
+             for s in subjects]
+    bar = None
+    if progress:
+        from tqdm import tqdm  # noqa: PLC0415
+        bar = tqdm(total=len(specs), desc="uncertainty draws", unit="draw", leave=False)
+    with TaskRunner(workers, scheduler) as runner:
+        outs = runner.map(run_draw, [(s,) for s in specs],
+                          on_done=(lambda: bar.update(1)) if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    return summarise(outs, report)
+
+
+def summarise(outs: list, report: dict) -> dict:
+    """The ``uncertainty`` block and the band arrays of the draws' results."""
+    ok = [o for o in outs if not o["error"]]
+    failed = [o["error"] for o in outs if o["error"]]
+    block = {**report, "failed": len(failed), "errors": sorted(set(failed))[:5]}
+    if not ok:
+        return {"summary": block, "t_s": np.zeros(0), "cadence_band": np.zeros((3, 0)),
+                "draws": outs}
+    t = np.asarray(ok[0]["t_s"])
+    m = min(len(o["t_s"]) for o in ok)
+    C = np.array([o["cadence_rad_s"][:m] for o in ok])
+    metrics = {}
+    for i in range(len(ok[0]["windows"])):
+        for key in ("mean_rpm", "rmse_rad_s", "mean_muscle_power_W"):
+            metrics[f"window{i + 1}_{key}"] = interval([o["windows"][i][key] for o in ok])
+    met = [o["target_met"] for o in ok if o["target_met"] is not None]
+    block.update(metrics=metrics,
+                 probability_target_met=float(np.mean(met)) if met else None,
+                 quantiles=list(QUANTILES))
+    return {"summary": block, "t_s": t[:m], "cadence_band": band(C), "draws": outs}

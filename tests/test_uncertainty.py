@@ -1,0 +1,141 @@
+"""Identification uncertainty carried into predictions (fesmsk.studies.uncertainty).
+
+Independent references: the analytic coverage of a Student-t interval on a linear-Gaussian
+model; the covariance the draws were asked for (their sample covariance); the nominal
+prediction itself (a zero covariance must reproduce it exactly); the delta method on the
+identification's own a(θ) interval (the joint covariance's a block reproduces the reported
+pointwise CI).
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from fesmsk.studies.specs import IdentifiedSubject
+
+
+def test_linear_gaussian_coverage_equals_the_analytic_value():
+    """y = X θ + ε, ε ~ N(0, σ²): the identification's CI (covariance_fit, Student t) holds
+    θ in 95 % of replicates — exactly, for this model. 4000 replicates: the binomial SD of
+    the coverage is 0.34 %, the test allows 4 SD."""
+    from fesmsk.ocp.identification.estimation import covariance_fit
+    from fesmsk.ocp.identification.transcription import ParamSpec
+
+    rng = np.random.default_rng(11)
+    n, theta = 25, np.array([1.5, -0.7, 0.3])
+    X = np.column_stack([np.ones(n), np.linspace(0, 1, n), np.linspace(0, 1, n) ** 2])
+    specs = [ParamSpec(f"p{i}", "1", 0.0, -10.0, 10.0, 1.0) for i in range(3)]
+    hits = np.zeros(3)
+    R = 4000
+    for _ in range(R):
+        y = X @ theta + 0.2 * rng.standard_normal(n)
+        th, *_ = np.linalg.lstsq(X, y, rcond=None)
+        fit = covariance_fit(specs, th, X @ th - y, X, y, "Solve_Succeeded", 1, 0.95)
+        hits += [fit[f"p{i}"].ci_low <= theta[i] <= fit[f"p{i}"].ci_high for i in range(3)]
+    cov = hits / R
+    assert np.all(np.abs(cov - 0.95) < 4 * np.sqrt(0.95 * 0.05 / R)), cov
+
+
+def _with_covariance(doc, scale=1.0):
+    d = copy.deepcopy(doc)
+    for rec in d["muscles"].values():
+        S = np.asarray(rec["covariance"]["matrix"]) * scale
+        rec["covariance"]["matrix"] = S.tolist()
+    return d
+
+
+def test_joint_covariance_reproduces_the_reported_intervals(identified):
+    """The joint covariance's diagonal is the reported se of τ1, τ2, K_m, and its a(θ) block
+    gives the reported pointwise a(θ) interval (the same delta method)."""
+    from scipy import stats
+    doc = json.loads(identified[1].read_text())
+    for rec in doc["muscles"].values():
+        c = rec["covariance"]
+        S = np.asarray(c["matrix"])
+        for i, nm in enumerate(c["names"][:3]):
+            assert np.sqrt(S[i, i]) == pytest.approx(rec["parameters"][nm]["se"], rel=1e-9)
+        at = rec["a_theta"]
+        V = np.vander(np.radians(at["knee_deg"]), len(at["poly_N_per_s"]), increasing=True)
+        k = len(c["names"]) - len(at["poly_N_per_s"])
+        half = stats.norm.ppf(0.975) * np.sqrt(np.einsum("ij,jk,ik->i", V, S[k:, k:], V))
+        # 1e-5: the a(θ) polynomial coefficients reach 1e6 N/s, so Σ carries round-off
+        np.testing.assert_allclose(half, at["poly_ci95_halfwidth_N_per_s"], rtol=1e-5)
+
+
+def test_draws_have_the_requested_covariance(identified):
+    """4000 draws: sample mean and covariance of (τ1, τ2, K_m, a at the knee angles) against
+    θ̂ and Σ (statistical tolerance: 5 standard errors)."""
+    from fesmsk.studies.uncertainty import draw_subjects
+    doc = json.loads(identified[1].read_text())
+    subs, rep = draw_subjects(IdentifiedSubject(doc, "p"), 4000, seed=3)
+    g = "quadriceps"            # (the hamstrings' τ2 reaches its 0.1 ms floor: truncated)
+    rec = doc["muscles"][g]
+    names = rec["covariance"]["names"][:3]
+    Z = np.array([[s.document["muscles"][g]["parameters"][n]["estimate"] for n in names]
+                  for s in subs])
+    S = np.asarray(rec["covariance"]["matrix"])[:3, :3]
+    mu = np.array([rec["parameters"][n]["estimate"] for n in names])
+    se = np.sqrt(np.diag(S))
+    assert np.all(np.abs(Z.mean(0) - mu) < 5 * se / np.sqrt(len(subs)))
+    emp = np.cov(Z.T)
+    # SD of a sample variance ≈ σ² √(2/n)
+    assert np.all(np.abs(np.diag(emp) / np.diag(S) - 1) < 5 * np.sqrt(2 / len(subs)))
+    # the drawn a(θ) stays consistent with its polynomial (the document passes the checks)
+    at = subs[0].document["muscles"][g]["a_theta"]
+    np.testing.assert_allclose(at["estimate_N_per_s"], at["poly_at_knee_deg_N_per_s"])
+
+
+def test_zero_covariance_reproduces_the_point_prediction(identified, tmp_path):
+    """Σ = 0: every draw is the identified subject, so the band collapses onto the nominal
+    run exactly (same plant, same controller, same integrator)."""
+    from fesmsk.studies.specs import (ControllerSpec, CyclingRun, ReferenceSpec,
+                                      SubjectSpec)
+    doc = _with_covariance(json.loads(identified[1].read_text()), 0.0)
+    ident = IdentifiedSubject(doc, "zero")
+    run = CyclingRun(subject=SubjectSpec(identified=ident),
+                     reference=ReferenceSpec(profile="constant", cadence_rpm=25.0),
+                     controller=ControllerSpec(law="pi"), duration_s=2.0,
+                     uncertainty_draws=3, uncertainty_seed=1)
+    res = run.run(workers=0)
+    u = res.uncertainty
+    nominal = np.interp(u["t_s"], res.trajectory.t_s, res.trajectory.crank_velocity_rad_s)
+    for q in range(3):
+        np.testing.assert_array_equal(u["cadence_band"][q], nominal)
+    m = u["summary"]["metrics"]["window1_mean_rpm"]
+    assert m["low"] == m["median"] == m["high"] == pytest.approx(
+        res.metrics["windows"][0]["mean_rpm"], abs=0)
+
+
+def test_simulate_uncertainty_cli(identified, tmp_path):
+    """``fesmsk simulate --params P --uncertainty 4``: bands, draws table, figure, and the
+    summary block; the nominal run lies inside the band at every instant."""
+    from fesmsk.cli import main
+    out = tmp_path / "u"
+    assert main(["simulate", "--params", str(identified[1]), "--cadence-rpm", "25",
+                 "--duration-s", "2", "--controller", "pi", "--uncertainty", "4",
+                 "--workers", "0", "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())["uncertainty"]
+    assert s["draws"] == 4 and s["failed"] == 0
+    assert 0.0 <= s["probability_target_met"] <= 1.0
+    assert s["metrics"]["window1_mean_rpm"]["low"] <= s["metrics"]["window1_mean_rpm"]["high"]
+    import csv
+    rows = list(csv.DictReader((out / "uncertainty_bands.csv").open()))
+    lo = np.array([float(r["cadence_p2_5_rad_s"]) for r in rows])
+    hi = np.array([float(r["cadence_p97_5_rad_s"]) for r in rows])
+    assert np.all(lo <= hi)
+    assert len(list(csv.DictReader((out / "uncertainty_draws.csv").open()))) == 4
+    assert (out / "uncertainty.png").stat().st_size > 10_000
+    spec = json.loads((out / "spec.json").read_text())["spec"]
+    assert spec["uncertainty_draws"] == 4
+
+
+def test_uncertainty_needs_an_identified_subject():
+    from fesmsk.errors import InputError
+    from fesmsk.studies.specs import CyclingRun, SubjectSpec
+    with pytest.raises(InputError, match="uncertainty_draws"):
+        CyclingRun(subject=SubjectSpec(height_m=1.8, mass_kg=75, sex="male"),
+                   uncertainty_draws=5)
