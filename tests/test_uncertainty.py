@@ -139,3 +139,27 @@ def test_uncertainty_needs_an_identified_subject():
     with pytest.raises(InputError, match="uncertainty_draws"):
         CyclingRun(subject=SubjectSpec(height_m=1.8, mass_kg=75, sex="male"),
                    uncertainty_draws=5)
+
+
+def test_optimise_uncertainty_replays_the_pattern(identified, tmp_path):
+    """``fesmsk optimise --params P --uncertainty 3``: the nominal pattern replayed by the
+    event simulator (0.5 ms RK4, not the OCP's transcription) on the nominal subject gives the
+    OCP's own mean cadence; the draws give P(target met) and intervals."""
+    from fesmsk.cli import main
+    out = tmp_path / "o"
+    assert main(["optimise", "--params", str(identified[1]), "--duration-s", "0.4",
+                 "--cadence-rad-s", "2.0", "--uncertainty", "3", "--workers", "0",
+                 "--no-progress", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    u = s["uncertainty"]
+    assert u["draws"] == 3 and u["failed"] == 0
+    import csv
+    rows = list(csv.DictReader((out / "trajectory.csv").open()))
+    w = np.array([float(r["cadence_rad_s"]) for r in rows])
+    t = np.array([float(r["time_s"]) for r in rows])
+    ocp_mean = float(np.trapezoid(w, t) / (t[-1] - t[0]))
+    assert u["nominal_replay"]["mean_cadence_rad_s"] == pytest.approx(ocp_mean, abs=2e-3)
+    assert u["probability_target_met"] in (0.0, 1 / 3, 2 / 3, 1.0)
+    m = u["metrics"]["mean_cadence_rad_s"]
+    assert m["low"] <= m["median"] <= m["high"]
+    assert len(list(csv.DictReader((out / "uncertainty_draws.csv").open()))) == 3

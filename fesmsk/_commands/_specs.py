@@ -103,6 +103,9 @@ def predictive_study(args):
     kw = _given(args, "cadence_rad_s", "power_w", "power_weight", "frequency_hz",
                 "initial_cadence_rad_s", "periodic", "method", "mode", "max_iter", "codegen",
                 rename={"power_w": "power_W"})
+    if getattr(args, "uncertainty", None):
+        kw["uncertainty_draws"] = int(args.uncertainty)
+        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
     return PredictiveStudy(subject=subject_spec(args), duration_s=args.duration_s,
                            ergometer=cycle_spec(args), **kw)
 

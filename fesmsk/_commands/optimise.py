@@ -73,6 +73,15 @@ def register(subparsers) -> None:
                    help="interval derivatives as compiled C, cached on disk (default auto: "
                         "FESMSK_CODEGEN if set, else on when a C compiler is found; the first "
                         "solve of a problem pays a 5-40 s compile; summary.json says which)")
+    u = p.add_argument_group("uncertainty (with --params)")
+    u.add_argument("--uncertainty", type=number(1, 100000, integer=True), default=None,
+                   metavar="N", help="replay the optimal pattern on N draws of the identified "
+                   "subject: summary.json -> uncertainty (P(target met), cadence and power "
+                   "intervals), uncertainty_draws.csv (docs/uncertainty.md)")
+    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
+    u.add_argument("--workers", type=number(0, 512, integer=True), default=None,
+                   help="processes for the draws (default: CPU count; 0 = in process)")
+    u.add_argument("--scheduler", default=None, help="Dask scheduler address for the draws")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)
@@ -87,7 +96,9 @@ def run(args) -> int:
 
     study = predictive_study(args)                   # bad values: exit 2 before the lock
     outs = OutputSet(args.out, "optimise").begin()   # checked and locked before the solve
-    res = study.run(progress=not args.no_progress)   # SolverError -> exit 2
+    res = study.run(progress=not args.no_progress,   # SolverError -> exit 2
+                    workers=getattr(args, "workers", None),
+                    scheduler=getattr(args, "scheduler", None))
     res.write(outs.tmp)
     out = outs.commit()
     report_predictive(res, out)

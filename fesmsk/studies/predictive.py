@@ -225,12 +225,15 @@ class PredictiveStudyResult:
     result: PredictiveResult
     subject: dict
     codegen_used: str = "off"
+    uncertainty: dict | None = None      # propagate_pattern's result (draws)
 
     def summary(self) -> dict:
         from fesmsk.ocp.predictive.report import summary  # noqa: PLC0415
         summ = summary(self.result.formulation, self.result)
         summ["subject"] = self.subject
         summ["codegen"] = {"option": self.spec.codegen, "used": self.codegen_used}
+        if self.uncertainty:
+            summ["uncertainty"] = self.uncertainty["summary"]
         return summ
 
     def write(self, out):
@@ -263,6 +266,9 @@ class PredictiveStudyResult:
                            np.asarray(sol.outputs["activation"]).T)),
                   name="fesmsk_optimise_activations")
         plot(f, sol, out / "optimal.png")
+        if self.uncertainty:
+            write_csv(out / "uncertainty_draws.csv",
+                      [{"draw": i, **d} for i, d in enumerate(self.uncertainty["draws"])])
         write_json(out / "summary.json", self.summary())
         write_spec(out / SPEC_FILE, self.spec)
         return out

@@ -517,8 +517,16 @@ class PredictiveStudy:
     max_iter: int = 1000
     muscles: tuple[str, ...] = field(default_factory=_coelho_muscles)
     codegen: Literal["off", "on", "cached", "auto"] = "auto"
+    uncertainty_draws: int = 0
+    uncertainty_seed: int = 0
 
     def __post_init__(self):
+        check_range("uncertainty_draws", self.uncertainty_draws, 0, 100000)
+        check_range("uncertainty_seed", self.uncertainty_seed, 0, 2 ** 32 - 1)
+        if self.uncertainty_draws and self.subject.identified is None:
+            raise InputError("uncertainty_draws", self.uncertainty_draws,
+                             "0 without an identified subject (the draws come from its "
+                             "params.json covariance)")
         if not 0.0 < self.duration_s <= 600.0:
             raise InputError("duration_s", self.duration_s, "must be in (0, 600] s")
         check_range("cadence_rad_s", self.cadence_rad_s, 0.0, 30.0, "rad/s")
@@ -530,11 +538,19 @@ class PredictiveStudy:
         if not self.muscles:
             raise InputError("muscles", self.muscles, "at least one muscle")
 
-    def run(self, progress: bool = False):
+    def run(self, progress: bool = False, workers=None, scheduler=None):
         """Solve; the :class:`~fesmsk.studies.predictive.PredictiveStudyResult` (a failed
-        solve raises :class:`~fesmsk.errors.SolverError` with IPOPT's status)."""
+        solve raises :class:`~fesmsk.errors.SolverError` with IPOPT's status); with
+        ``uncertainty_draws`` the pattern is also replayed on draws of the identified subject
+        (:func:`fesmsk.studies.uncertainty.propagate_pattern`)."""
         from fesmsk.studies.predictive import run_predictive_study  # noqa: PLC0415
-        return run_predictive_study(self, progress=progress)
+        res = run_predictive_study(self, progress=progress)
+        if self.uncertainty_draws:
+            from fesmsk.studies.uncertainty import propagate_pattern  # noqa: PLC0415
+            res.uncertainty = propagate_pattern(self, res, self.uncertainty_draws,
+                                                self.uncertainty_seed, workers, scheduler,
+                                                progress)
+        return res
 
 
 @dataclass(frozen=True)

@@ -204,3 +204,80 @@ def summarise(outs: list, report: dict) -> dict:
                  probability_target_met=float(np.mean(met)) if met else None,
                  quantiles=list(QUANTILES))
     return {"summary": block, "t_s": t[:m], "cadence_band": band(C), "draws": outs}
+
+
+# --------------------------------------------------------- an optimal pattern's draws
+#: the optimal pattern meets its target on a subject when the replayed mean cadence over the
+#: horizon is within this fraction of the target (the OCP itself tracks to ~1 %)
+PATTERN_TOLERANCE_REL = 0.05
+
+
+def replay_pattern(study, identified, times_s, widths_s, x0_crank_rad: float,
+                   x0_cadence_rad_s: float) -> dict:
+    """Mean cadence and mean muscle power of the pulse pattern ``widths_s`` (N, n_muscles at
+    ``times_s``) replayed open loop on ``study``'s subject replaced by ``identified`` (the
+    event simulator, 0.5 ms RK4: not the OCP's transcription). A pool task."""
+    from fesmsk.control.stimulation import PulseReplay  # noqa: PLC0415
+    from fesmsk.errors import FesmskError  # noqa: PLC0415
+    from fesmsk.sim import SimulationOptions, simulate  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
+
+    subject = study.subject if identified is None else dataclasses.replace(
+        study.subject, identified=identified)
+    try:
+        plant, _ = build_cycle_plant(subject, study.ergometer, study.muscles)
+        T = float(len(times_s)) / study.frequency_hz
+        tr = simulate(plant, PulseReplay(times_s, widths_s),
+                      SimulationOptions(duration_s=T, frequency_hz=study.frequency_hz,
+                                        initial_crank_rad=x0_crank_rad,
+                                        initial_cadence_rad_s=x0_cadence_rad_s,
+                                        metric_windows_s=((0.0, T),)))
+    except FesmskError as exc:
+        return {"error": str(exc) or type(exc).__name__}
+    w = tr.metrics["windows"][0]
+    mean_w = float(np.trapezoid(tr.crank_velocity_rad_s, tr.t_s) / (tr.t_s[-1] - tr.t_s[0]))
+    ok = abs(mean_w - study.cadence_rad_s) <= PATTERN_TOLERANCE_REL * study.cadence_rad_s
+    return {"error": "", "mean_cadence_rad_s": mean_w,
+            "mean_muscle_power_W": float(w["mean_muscle_power_W"]), "target_met": bool(ok)}
+
+
+def propagate_pattern(study, result, n: int, seed: int = 0, workers=None, scheduler=None,
+                      progress: bool = False) -> dict:
+    """The nominal optimal pattern of ``result`` (a PredictiveStudyResult) replayed on ``n``
+    draws of the identified subject, and on the nominal subject itself: the ``uncertainty``
+    block (mean cadence and power, their 95 % intervals, P(target met))."""
+    if study.subject.identified is None:
+        raise InputError("uncertainty_draws", n, "needs an identified subject (--params)")
+    from fesmsk.parallel import TaskRunner  # noqa: PLC0415
+
+    sol, plant = result.result.solution, result.plant
+    N = sol.U.shape[0]
+    times = np.arange(N) / study.frequency_hz
+    widths = plant.widths_of_controls(sol.U)
+    x0 = (float(sol.states["crank"][0]), float(sol.states["crank_dot"][0]))
+    subjects, report = draw_subjects(study.subject.identified, n, seed)
+    tasks = [(study, None, times, widths, *x0)] + [(study, s, times, widths, *x0)
+                                                   for s in subjects]
+    bar = None
+    if progress:
+        from tqdm import tqdm  # noqa: PLC0415
+        bar = tqdm(total=len(tasks), desc="pattern on draws", unit="draw", leave=False)
+    with TaskRunner(workers, scheduler) as runner:
+        outs = runner.map(replay_pattern, tasks,
+                          on_done=(lambda: bar.update(1)) if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    nominal, draws = outs[0], outs[1:]
+    ok = [d for d in draws if not d["error"]]
+    block = {**report, "failed": len(draws) - len(ok),
+             "errors": sorted({d["error"] for d in draws if d["error"]})[:5],
+             "replay": "open loop, event simulator (0.5 ms RK4), every muscle pulsed at "
+                       "every period with the optimal widths",
+             "target_rad_s": study.cadence_rad_s, "tolerance_rel": PATTERN_TOLERANCE_REL,
+             "nominal_replay": nominal,
+             "metrics": {k: interval([d[k] for d in ok])
+                         for k in ("mean_cadence_rad_s", "mean_muscle_power_W")},
+             "probability_target_met": (float(np.mean([d["target_met"] for d in ok]))
+                                        if ok else None),
+             "quantiles": list(QUANTILES)}
+    return {"summary": block, "draws": draws}
