@@ -1,0 +1,79 @@
+"""Uncertainty-propagation benchmark: wall time of N draws of a closed-loop run and of an
+optimal pattern's replay, one line per case.
+
+Run: ``python benchmarks/uncertainty.py [--draws 200] [--workers 2]`` (from the repository
+root). The subject: one virtual subject of ``fesmsk data synth`` (seed 3, σ = 0.3 N·m,
+coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
+
+    BENCHMARK uncertainty closed_loop draws= workers= wall_s= per_draw_s= nominal_s= ratio=
+        (the 10 s ``fesmsk simulate --params P --controller pi --cadence-rpm 20`` run on N
+         draws; ratio = wall of the draws / N × the nominal run's wall, in the same run)
+    BENCHMARK uncertainty pattern_replay draws= workers= wall_s= per_draw_s=
+        (a 1 s optimal pattern at 2 rad/s replayed on N draws)
+
+Issue 20's goal for the first: 200 draws ≤ 60 s on 2 workers. Every draw compiles its own
+plant (the Ding parameters are constants of the compiled Functions): that, not the
+integration, is most of a draw's cost (printed: ``compile_s``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--draws", type=int, default=200)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args(argv)
+    from fesmsk.cli import main as cli
+    from fesmsk.sim import simulate
+    from fesmsk.studies.cycling_run import build_cycle_plant
+    from fesmsk.studies.specs import (ControllerSpec, CyclingRun, IdentifiedSubject,
+                                      PredictiveStudy, ReferenceSpec, SubjectSpec)
+    from fesmsk.studies.uncertainty import propagate_pattern
+
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        cli(["data", "synth", "--subjects", "1", "--seed", "3", "--noise-nm", "0.3",
+             "--protocol", "coelho2025+frequency", "--out", str(tmp / "d")])
+        cli(["identify", str(tmp / "d"), "--out", str(tmp / "i"), "--workers", "0",
+             "--no-plot", "--no-progress"])
+        p = tmp / "i" / "S001" / "params.json"
+        ident = IdentifiedSubject(json.loads(p.read_text()), str(p))
+    run = CyclingRun(subject=SubjectSpec(identified=ident),
+                     reference=ReferenceSpec(profile="constant", cadence_rpm=20.0),
+                     controller=ControllerSpec(law="pi"), duration_s=10.0)
+    t0 = time.perf_counter()
+    plant, _ = build_cycle_plant(run.subject, run.ergometer, run.muscles)
+    compile_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    plant, _, prog, opts, _ = run.build()
+    tr = simulate(plant, prog, opts)
+    nominal = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    res = CyclingRun(**{**run.__dict__, "uncertainty_draws": a.draws}).run(workers=a.workers)
+    wall = time.perf_counter() - t0 - nominal
+    fails = res.uncertainty["summary"]["failed"]
+    print(f"BENCHMARK uncertainty closed_loop draws={a.draws} workers={a.workers} "
+          f"wall_s={wall:.1f} per_draw_s={wall / a.draws:.3f} nominal_s={nominal:.2f} "
+          f"compile_s={compile_s:.2f} ratio={wall / (a.draws * nominal):.2f} failed={fails} "
+          f"target_60s={'met' if wall <= 60 else 'missed'}", flush=True)
+    study = PredictiveStudy(subject=SubjectSpec(identified=ident), duration_s=1.0,
+                            cadence_rad_s=2.0, method="shooting")
+    sres = study.run()
+    t0 = time.perf_counter()
+    propagate_pattern(study, sres, a.draws, 0, a.workers)
+    wall = time.perf_counter() - t0
+    print(f"BENCHMARK uncertainty pattern_replay draws={a.draws} workers={a.workers} "
+          f"wall_s={wall:.1f} per_draw_s={wall / a.draws:.3f}", flush=True)
+    del tr
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,118 @@
+"""Predicted bands against the truth: does the true subject land inside the 95 % band?
+
+Usage (from the repository root)::
+
+    python pipelines/uncertainty/validate.py [--subjects 20] [--draws 40] [--workers 2]
+
+For each of ``--subjects`` virtual subjects of ``fesmsk data synth`` (seed ``--seed``,
+protocol coelho2025+frequency, torque noise ``--noise-nm``; quadriceps and hamstrings, the two
+groups an identified cycling plant needs — the independent generator of
+``tests/reference_ding2007.py`` writes the quadriceps only, so it cannot make a plant; this
+generator shares fesmsk's event-driven Ding simulation but not the identification's
+transcription, and its a(θ) is a cosine, outside the fitted polynomial family):
+
+1. identify it (``fesmsk identify``'s batch, default configuration);
+2. optimise its stimulation pattern (``fesmsk optimise --params``: ``--duration-s`` at
+   ``--cadence-rad-s``, rolling start) and replay the nominal pattern on ``--draws`` draws of
+   the identified subject (:func:`fesmsk.studies.uncertainty.propagate_pattern`): the
+   predicted 95 % intervals of the mean cadence and mean muscle power;
+3. replay the same pattern on the *true* subject (its truth as a params.json:
+   :func:`fesmsk.ocp.identification.synthetic.truth_as_identification`; delay and drift are
+   not part of a plant) and check whether each true value lies inside its interval.
+
+Prints one row per subject and the fraction inside (issue 20's goal: ≥ 90 %), plus the
+nominal pattern's target rate on the truth.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--subjects", type=int, default=20)
+    ap.add_argument("--draws", type=int, default=40)
+    ap.add_argument("--duration-s", type=float, default=1.0)
+    ap.add_argument("--cadence-rad-s", type=float, default=2.0)
+    ap.add_argument("--workers", type=int, default=None)
+    ap.add_argument("--seed", type=int, default=2027)
+    ap.add_argument("--noise-nm", type=float, default=0.05)
+    args = ap.parse_args(argv)
+
+    from fesmsk.ocp.identification.batch import run_batch
+    from fesmsk.ocp.identification.synthetic import synthesize, truth_as_identification
+    from fesmsk.studies.specs import IdentifiedSubject, PredictiveStudy, SubjectSpec
+    from fesmsk.studies.uncertainty import replay_pattern
+
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(tmp)
+        synthesize(root / "data", args.subjects, args.seed, noise_Nm=args.noise_nm,
+                   protocol="coelho2025+frequency")
+        ident_rows = run_batch([root / "data"], root / "out", workers=args.workers,
+                               progress=False, plot=False)
+        for r in ident_rows:
+            sid = r["subject"]
+            if r["status"] == "failed":
+                rows.append({"subject": sid, "error": r["error"] or r["reason"]})
+                continue
+            path = root / "out" / sid / "params.json"
+            doc = json.loads(path.read_text())
+            tdoc = json.loads((root / "data" / sid / "truth.json").read_text())
+            truth = IdentifiedSubject(truth_as_identification(doc, tdoc), f"{sid} truth")
+            study = PredictiveStudy(subject=SubjectSpec(identified=IdentifiedSubject(
+                doc, str(path))), duration_s=args.duration_s, cadence_rad_s=args.cadence_rad_s,
+                method="shooting", uncertainty_draws=args.draws, uncertainty_seed=int(sid[1:]))
+            try:
+                res = study.run(workers=args.workers)
+            except Exception as exc:          # noqa: BLE001  (a row, not a lost study)
+                rows.append({"subject": sid, "error": f"{type(exc).__name__}: {exc}"})
+                continue
+            sol, plant = res.result.solution, res.plant
+            N = sol.U.shape[0]
+            tru = replay_pattern(study, truth, np.arange(N) / study.frequency_hz,
+                                 plant.widths_of_controls(sol.U),
+                                 float(sol.states["crank"][0]),
+                                 float(sol.states["crank_dot"][0]))
+            u = res.uncertainty["summary"]
+            row = {"subject": sid, "error": tru["error"],
+                   "target_met_truth": tru.get("target_met"),
+                   "p_target_met": u["probability_target_met"]}
+            for k in ("mean_cadence_rad_s", "mean_muscle_power_W"):
+                m = u["metrics"][k]
+                v = tru.get(k, math.nan)
+                row.update({f"{k}_low": m["low"], f"{k}_high": m["high"], f"{k}_truth": v,
+                            f"{k}_inside": bool(m["low"] <= v <= m["high"])})
+            rows.append(row)
+            print(f"{sid}: cadence {row['mean_cadence_rad_s_truth']:.4f} in "
+                  f"[{row['mean_cadence_rad_s_low']:.4f}, {row['mean_cadence_rad_s_high']:.4f}]"
+                  f" {row['mean_cadence_rad_s_inside']}; power "
+                  f"{row['mean_muscle_power_W_truth']:.3f} W in [{row['mean_muscle_power_W_low']:.3f}, "
+                  f"{row['mean_muscle_power_W_high']:.3f}] {row['mean_muscle_power_W_inside']}; "
+                  f"P(met) {row['p_target_met']:.2f}, met on truth {row['target_met_truth']}",
+                  flush=True)
+    ok = [r for r in rows if not r.get("error")]
+    print(f"{len(ok)} of {len(rows)} subjects validated ({args.draws} draws each, "
+          f"{args.duration_s:g} s at {args.cadence_rad_s:g} rad/s)")
+    for k in ("mean_cadence_rad_s", "mean_muscle_power_W"):
+        n_in = sum(r[f"{k}_inside"] for r in ok)
+        print(f"| {k} | truth inside the predicted 95 % interval: {n_in}/{len(ok)} |")
+    met = [r["target_met_truth"] for r in ok]
+    if met:
+        print(f"nominal pattern meets the target on the true subject: {sum(met)}/{len(met)}")
+    for r in rows:
+        if r.get("error"):
+            print(f"{r['subject']}: {r['error']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
