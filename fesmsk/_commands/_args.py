@@ -80,3 +80,15 @@ def input_path(text: str) -> str:
     from fesmsk.io.outset import declare_inputs
     declare_inputs(text)
     return text
+
+
+def add_uncertainty_args(p, what: str) -> None:
+    """``--uncertainty N`` (+ seed, workers, scheduler) of a command run on an identified
+    subject (``simulate``, ``optimise``); ``what``: what the N draws do."""
+    u = p.add_argument_group("uncertainty (with --params)")
+    u.add_argument("--uncertainty", type=number(1, 100000, integer=True), default=None,
+                   metavar="N", help=f"{what} (docs/uncertainty.md)")
+    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
+    u.add_argument("--workers", type=number(0, 512, integer=True), default=None,
+                   help="processes for the draws (default: CPU count; 0 = in process)")
+    u.add_argument("--scheduler", default=None, help="Dask scheduler address for the draws")

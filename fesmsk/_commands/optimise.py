@@ -73,15 +73,8 @@ def register(subparsers) -> None:
                    help="interval derivatives as compiled C, cached on disk (default auto: "
                         "FESMSK_CODEGEN if set, else on when a C compiler is found; the first "
                         "solve of a problem pays a 5-40 s compile; summary.json says which)")
-    u = p.add_argument_group("uncertainty (with --params)")
-    u.add_argument("--uncertainty", type=number(1, 100000, integer=True), default=None,
-                   metavar="N", help="replay the optimal pattern on N draws of the identified "
-                   "subject: summary.json -> uncertainty (P(target met), cadence and power "
-                   "intervals), uncertainty_draws.csv (docs/uncertainty.md)")
-    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
-    u.add_argument("--workers", type=number(0, 512, integer=True), default=None,
-                   help="processes for the draws (default: CPU count; 0 = in process)")
-    u.add_argument("--scheduler", default=None, help="Dask scheduler address for the draws")
+    from fesmsk._commands._args import add_uncertainty_args
+    add_uncertainty_args(p, "replay the optimal pattern on N draws of the identified subject: summary.json -> uncertainty (P(target met), cadence and power intervals), uncertainty_draws.csv")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)

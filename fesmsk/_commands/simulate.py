@@ -63,15 +63,8 @@ def register(subparsers) -> None:
                    help="RK4 step bound (default 5e-4)")
     c.add_argument("--fatigue", action="store_true",
                    help="= --disturbance fatigue=ramos2017 (Ramos 2017, T_f = T_r = 30 s)")
-    u = p.add_argument_group("uncertainty (with --params)")
-    u.add_argument("--uncertainty", type=number(1, 100000, integer=True), default=None,
-                   metavar="N", help="also run N draws of the identified subject from its "
-                   "params.json covariance: uncertainty_bands.csv, uncertainty_draws.csv, "
-                   "uncertainty.png and summary.json -> uncertainty (docs/uncertainty.md)")
-    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
-    u.add_argument("--workers", type=number(0, 512, integer=True), default=None,
-                   help="processes for the draws (default: CPU count; 0 = in process)")
-    u.add_argument("--scheduler", default=None, help="Dask scheduler address for the draws")
+    from fesmsk._commands._args import add_uncertainty_args
+    add_uncertainty_args(p, "also run N draws of the identified subject from its params.json covariance: uncertainty_bands.csv, uncertainty_draws.csv, uncertainty.png and summary.json -> uncertainty")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)

@@ -23,7 +23,8 @@ from fesmsk.control.base import Measurement
 from fesmsk.errors import InputError
 from fesmsk.muscles.channels import split_side, with_side
 
-__all__ = ["StimulationController", "ClosedLoop", "PulseReplay", "PulseInputReplay"]
+__all__ = ["StimulationController", "ClosedLoop", "PulseReplay", "PulseInputReplay",
+           "describe_drive"]
 
 
 class StimulationController:
@@ -125,13 +126,17 @@ class ClosedLoop(StimulationController):
 
     def describe(self) -> dict:
         return {"controller": self.controller.describe(), "sensor": self.sensor.describe(),
-                "stimulator": {"max_pulse_width_us": self.stimulator.max_pulse_width_us,
-                               "us_per_percent": self.stimulator.us_per_percent,
-                               "frequency_hz": self.stimulator.frequency_hz,
-                               "current_mA": self.stimulator.current_mA,
-                               "source": self.stimulator.source},
-                "reference": (self.reference.describe() if hasattr(self.reference, "describe")
-                              else {"constant_rad_s": float(self.reference)})}
+                **describe_drive(self.stimulator, self.reference)}
+
+
+def describe_drive(stimulator, reference) -> dict:
+    """The ``stimulator`` and ``reference`` blocks of a program's ``describe()``."""
+    return {"stimulator": {"max_pulse_width_us": stimulator.max_pulse_width_us,
+                           "us_per_percent": stimulator.us_per_percent,
+                           "frequency_hz": stimulator.frequency_hz,
+                           "current_mA": stimulator.current_mA, "source": stimulator.source},
+            "reference": (reference.describe() if hasattr(reference, "describe")
+                          else {"constant_rad_s": float(reference)})}
 
 
 class PulseReplay(StimulationController):

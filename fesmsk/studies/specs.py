@@ -391,6 +391,16 @@ class ControllerSpec:
         return FAMILY_PRESETS.get(self.law)
 
 
+def _check_uncertainty(spec) -> None:
+    """The ``uncertainty_draws`` / ``uncertainty_seed`` fields of a study spec."""
+    check_range("uncertainty_draws", spec.uncertainty_draws, 0, 100000)
+    check_range("uncertainty_seed", spec.uncertainty_seed, 0, 2 ** 32 - 1)
+    if spec.uncertainty_draws and spec.subject.identified is None:
+        raise InputError("uncertainty_draws", spec.uncertainty_draws,
+                         "0 without an identified subject (the draws come from its "
+                         "params.json covariance)")
+
+
 def check_disturbances(items, field: str = "disturbances") -> dict:
     """{'noise': deg, 'load': N m s/rad, 'fatigue': model, 'scale': m, 'km': factor} of
     ``KIND[=VALUE]`` items (Ramos 2017 sec. 4.3; ``km``: every muscle's Ding K_m in the plant
@@ -454,12 +464,7 @@ class CyclingRun:
 
     def __post_init__(self):
         check_disturbances(self.disturbances)
-        check_range("uncertainty_draws", self.uncertainty_draws, 0, 100000)
-        check_range("uncertainty_seed", self.uncertainty_seed, 0, 2 ** 32 - 1)
-        if self.uncertainty_draws and self.subject.identified is None:
-            raise InputError("uncertainty_draws", self.uncertainty_draws,
-                             "0 without an identified subject (the draws come from its "
-                             "params.json covariance)")
+        _check_uncertainty(self)
         _opt_range("duration_s", self.duration_s, 1e-3, 3600.0, "s")
         _opt_range("initial_cadence_rpm", self.initial_cadence_rpm, -200.0, 200.0, "rpm")
         check_range("max_step_s", self.max_step_s, 1e-6, 5e-3, "s")
@@ -521,12 +526,7 @@ class PredictiveStudy:
     uncertainty_seed: int = 0
 
     def __post_init__(self):
-        check_range("uncertainty_draws", self.uncertainty_draws, 0, 100000)
-        check_range("uncertainty_seed", self.uncertainty_seed, 0, 2 ** 32 - 1)
-        if self.uncertainty_draws and self.subject.identified is None:
-            raise InputError("uncertainty_draws", self.uncertainty_draws,
-                             "0 without an identified subject (the draws come from its "
-                             "params.json covariance)")
+        _check_uncertainty(self)
         if not 0.0 < self.duration_s <= 600.0:
             raise InputError("duration_s", self.duration_s, "must be in (0, 600] s")
         check_range("cadence_rad_s", self.cadence_rad_s, 0.0, 30.0, "rad/s")

@@ -44,7 +44,7 @@ import numpy as np
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon
 from fesmsk.control.nmpc.model import IntervalModel
 from fesmsk.control.nmpc.observer import CrankEKF, ObserverTuning
-from fesmsk.control.stimulation import StimulationController
+from fesmsk.control.stimulation import StimulationController, describe_drive
 from fesmsk.errors import InputError, check_choice, check_range
 from fesmsk.muscles.channels import split_side, with_side
 
@@ -363,10 +363,4 @@ class NMPCProgram(StimulationController):
                                "observer_tuning": self.ekf.t.describe(),
                                "windows_deg": None},
                 "sensor": self.sensor.describe(),
-                "stimulator": {"max_pulse_width_us": self.stimulator.max_pulse_width_us,
-                               "us_per_percent": self.stimulator.us_per_percent,
-                               "frequency_hz": self.stimulator.frequency_hz,
-                               "current_mA": self.stimulator.current_mA,
-                               "source": self.stimulator.source},
-                "reference": (self.reference.describe() if hasattr(self.reference, "describe")
-                              else {"constant_rad_s": float(self.reference)})}
+                **describe_drive(self.stimulator, self.reference)}
