@@ -15,7 +15,9 @@ nominal K_m; with Coelho 2025's R0 = 5 the calcium term C_N/(K_m + C_N) is ≈ 0
 so ±30 % K_m moves the force by ~1 %); ``strength-30`` / ``strength+30`` the plant's FES
 strength (every muscle's force scale) × 0.7 / × 1.3, the model's nominal; ``identified``
 (:func:`identified_case`): a synthetic subject's identified params.json as the model, its
-truth as the plant, 20 rpm for 20 s (baseline: ``--controller pi``). Printed per case::
+truth as the plant, 20 rpm for 20 s (baseline: ``--controller pi``); ``abdulla``
+(:func:`abdulla_case`): Abdulla 2021's 35 / 45 / 55 rpm on his cycle preset, quadriceps only,
+33 Hz (max error against his ±5 rpm claim). Printed per case::
 
     BENCHMARK nmpc <case> median_ms= p95_ms= max_ms= misses= rmse_200_rad_s= rmse_300_rad_s=
         mean_activation= (quadriceps γ over t1, Ramos's measure) wall_s=
@@ -103,14 +105,43 @@ def identified_case(mode="rti", horizon_s=0.5, rpm=20.0, law="nmpc"):
     return out
 
 
+def abdulla_case(rpm, mode="rti", horizon_s=0.5):
+    """Abdulla 2021's protocol: preset abdulla2021_cycle (1.75 m, 70 kg), quadriceps only,
+    33 Hz, constant ``rpm`` for 20 s (his Table 4 claim: within ±5 rpm); the flywheel is fixed
+    (the NMPC does not drive Abdulla's clutch)."""
+    from fesmsk.sim import simulate
+    from fesmsk.studies.specs import (ControllerSpec, CycleSpec, CyclingRun, ReferenceSpec,
+                                      SubjectSpec)
+    run = CyclingRun(subject=SubjectSpec(height_m=1.75, mass_kg=70.0, sex="male"),
+                     ergometer=CycleSpec(preset="abdulla2021_cycle"),
+                     reference=ReferenceSpec(profile="constant", cadence_rpm=rpm),
+                     controller=ControllerSpec(law="nmpc", channels="Q", frequency_hz=33.0,
+                                               nmpc_mode=mode, horizon_s=horizon_s),
+                     duration_s=20.0).resolved()
+    plant, _, program, opts, _ = run.build()
+    tr = simulate(plant, program, opts)
+    w = tr.metrics["windows"][0]
+    return {"mean_rpm": w["mean_rpm"], "max_error_rpm": w["max_error_rpm"],
+            **program.solve_statistics()}
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--cases", default=",".join([*CASES, "identified"]))
+    p.add_argument("--cases", default=",".join([*CASES, "identified", "abdulla"]))
     p.add_argument("--mode", choices=("rti", "full"), default="rti")
     p.add_argument("--horizon-s", type=float, default=0.5)
     p.add_argument("--no-baseline", action="store_true", help="skip the QHG-PI runs")
     a = p.parse_args(argv)
     for case in a.cases.split(","):
+        if case == "abdulla":
+            for rpm in (35.0, 45.0, 55.0):
+                r = abdulla_case(rpm, a.mode, a.horizon_s)
+                print(f"BENCHMARK nmpc abdulla_{rpm:g}rpm median_ms={r['median_ms']:.2f} "
+                      f"p95_ms={r['p95_ms']:.2f} max_ms={r['max_ms']:.2f} "
+                      f"misses={r['budget_misses']} mean_rpm={r['mean_rpm']:.2f} "
+                      f"max_error_rpm={r['max_error_rpm']:.2f} within_5rpm="
+                      f"{'yes' if r['max_error_rpm'] <= 5 else 'no'}", flush=True)
+            continue
         if case == "identified":
             r = identified_case(a.mode, a.horizon_s)
             print(f"BENCHMARK nmpc identified-on-truth median_ms={r['median_ms']:.2f} "

@@ -243,19 +243,18 @@ def test_nmpc_spec_errors_name_the_field():
     assert dataclasses.replace(NMPCOptions(), mode="full").mode == "full"
 
 
-def test_truth_as_identification_builds_the_true_subject(tmp_path):
+def test_truth_as_identification_builds_the_true_subject(identified, tmp_path):
     """The identified-model-on-truth case's plant: a synthetic subject's truth in params.json
-    form is accepted by the identification checks and carries the truth.json values (τ1, τ2,
-    K_m; a(θ) through the true values at the protocol's knee angles)."""
+    form (here laid on the layout of the example subject's identification: the same protocol,
+    knee angles 70-120°) is accepted by the identification checks and carries the truth.json
+    values (τ1, τ2, K_m; a(θ) through the true values at the protocol's knee angles)."""
     from fesmsk.cli import main
     from fesmsk.ocp.identification.synthetic import truth_as_identification
     from fesmsk.studies.specs import IdentifiedSubject
 
     assert main(["data", "synth", "--subjects", "1", "--seed", "7", "--out",
-                 str(tmp_path / "d"), "--protocol", "coelho2025+frequency"]) == 0
-    assert main(["identify", str(tmp_path / "d"), "--out", str(tmp_path / "i"), "--workers",
-                 "0", "--no-plot", "--no-progress"]) == 0
-    params = json.loads((tmp_path / "i" / "S001" / "params.json").read_text())
+                 str(tmp_path / "d")]) == 0
+    params = json.loads(identified[1].read_text())
     truth = json.loads((tmp_path / "d" / "S001" / "truth.json").read_text())
     subj = IdentifiedSubject(truth_as_identification(params, truth), "truth")
     for g, m in subj.muscles.items():
@@ -265,7 +264,6 @@ def test_truth_as_identification_builds_the_true_subject(tmp_path):
         a = np.polynomial.polynomial.polyval(knees, m.a_theta_poly_N_per_s)
         expect = [t["a_N_per_s_at_knee_deg"][str(int(round(k)))] for k in m.a_theta_knee_deg]
         np.testing.assert_allclose(a, expect, rtol=1e-8)
-    # the identified estimate is close to, but not, the truth (the mismatch being tested)
     est = IdentifiedSubject(params, "p").muscles["quadriceps"]
     assert est.tau1_s != truth["muscles"]["quadriceps"]["tau1_s"]
 

@@ -140,7 +140,7 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
         sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
     chans = tuple(f"{c}_{s}" for s in ("r", "l") for c in channel_set(ctrl.channels)
                   if c in plant_channels(model))
-    preset = ctrl.nmpc_preset or preset_for(plant_channels(model))
+    preset = ctrl.nmpc_preset or preset_for({c.rsplit("_", 1)[0] for c in chans})
     return NMPCProgram(model, chans, sensor, stim, profile,
                        NMPCOptions(horizon_s=ctrl.horizon_s, mode=ctrl.nmpc_mode,
                                    preset=preset, **NMPC_PRESETS[preset]))

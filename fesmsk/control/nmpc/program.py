@@ -129,10 +129,10 @@ NMPC_PRESETS = {
 }
 
 
-def preset_for(plant_channels) -> str:
-    """The default weighting of a plant: ``quad-sparing`` with quadriceps, hamstrings and
-    gluteals, ``tracking`` otherwise."""
-    return ("quad-sparing" if {"quadriceps", "hamstrings", "gluteals"} <= set(plant_channels)
+def preset_for(channel_groups) -> str:
+    """The default weighting for the stimulated channel groups: ``quad-sparing`` with
+    quadriceps, hamstrings and gluteals, ``tracking`` otherwise."""
+    return ("quad-sparing" if {"quadriceps", "hamstrings", "gluteals"} <= set(channel_groups)
             else "tracking")
 
 
@@ -289,9 +289,16 @@ class NMPCProgram(StimulationController):
         self._next_snapshot = 0.0
         self._true = None
 
-    def observe(self, t_s, x):
-        """The simulator's full-state hook: kept for ``observer=False`` (ideal state)."""
-        self._true = np.asarray(x, float)
+    def observe(self, t_s, x, state_names=None):
+        """The simulator's full-state hook: kept for ``observer=False`` (ideal state); a
+        plant with other states than the model's (e.g. fatigue) is read by the model's state
+        names when ``state_names`` are given, else by position."""
+        x = np.asarray(x, float)
+        if state_names is not None:
+            idx = {n: i for i, n in enumerate(state_names)}
+            x = np.array([x[idx[n]] if n in idx else r for n, r in
+                          zip(self.model_plant.state_names, self.model_plant.rest_state)])
+        self._true = x
 
     def sample(self, t_s, crank_rad, crank_velocity_rad_s, flywheel_rad_s=math.nan):
         o = self.options
