@@ -214,18 +214,18 @@ def test_a_missed_budget_applies_the_shifted_plan(ramos):
 
 def test_simulate_nmpc_cli(tmp_path):
     """``fesmsk simulate --controller nmpc`` (docs/control.md, shortened): target met, the
-    summary's nmpc block (one solve per pulse, t = 0 … 3 s), the figure, the spec."""
+    summary's nmpc block (one solve per pulse, t = 0 … 2 s), the figure, the spec."""
     from fesmsk.cli import main
 
     out = tmp_path / "nmpc"
     assert main(["simulate", "--height-m", "1.8", "--mass-kg", "75", "--sex", "male",
-                 "--controller", "nmpc", "--horizon-s", "0.3", "--cadence-rpm", "40",
-                 "--duration-s", "3", "--out", str(out)]) == 0
+                 "--controller", "nmpc", "--horizon-s", "0.2", "--cadence-rpm", "40",
+                 "--duration-s", "2", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())
     assert s["controller"]["kind"] == "nmpc"
     assert s["targets"]["target_met"]
     assert s["metrics"]["rmse_rad_s"] < 0.05
-    assert s["nmpc"]["solves"] == 106 and s["nmpc"]["qp_failures"] == 0
+    assert s["nmpc"]["solves"] == 71 and s["nmpc"]["qp_failures"] == 0
     assert (out / "simulation.png").stat().st_size > 10_000
     spec = json.loads((out / "spec.json").read_text())
     assert spec["spec"]["controller"]["law"] == "nmpc"

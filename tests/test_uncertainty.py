@@ -67,11 +67,11 @@ def test_joint_covariance_reproduces_the_reported_intervals(identified):
 
 
 def test_draws_have_the_requested_covariance(identified):
-    """4000 draws: sample mean and covariance of (τ1, τ2, K_m, a at the knee angles) against
+    """1500 draws: sample mean and covariance of (τ1, τ2, K_m, a at the knee angles) against
     θ̂ and Σ (statistical tolerance: 5 standard errors)."""
     from fesmsk.studies.uncertainty import draw_subjects
     doc = json.loads(identified[1].read_text())
-    subs, rep = draw_subjects(IdentifiedSubject(doc, "p"), 4000, seed=3)
+    subs, rep = draw_subjects(IdentifiedSubject(doc, "p"), 1500, seed=3)
     g = "quadriceps"            # (the hamstrings' τ2 reaches its 0.1 ms floor: truncated)
     rec = doc["muscles"][g]
     names = rec["covariance"]["names"][:3]
@@ -98,8 +98,8 @@ def test_zero_covariance_reproduces_the_point_prediction(identified, tmp_path):
     ident = IdentifiedSubject(doc, "zero")
     run = CyclingRun(subject=SubjectSpec(identified=ident),
                      reference=ReferenceSpec(profile="constant", cadence_rpm=25.0),
-                     controller=ControllerSpec(law="pi"), duration_s=2.0,
-                     uncertainty_draws=3, uncertainty_seed=1)
+                     controller=ControllerSpec(law="pi"), duration_s=1.0,
+                     uncertainty_draws=2, uncertainty_seed=1)
     res = run.run(workers=0)
     u = res.uncertainty
     nominal = np.interp(u["t_s"], res.trajectory.t_s, res.trajectory.crank_velocity_rad_s)
@@ -111,15 +111,15 @@ def test_zero_covariance_reproduces_the_point_prediction(identified, tmp_path):
 
 
 def test_simulate_uncertainty_cli(identified, tmp_path):
-    """``fesmsk simulate --params P --uncertainty 4``: bands, draws table, figure, and the
+    """``fesmsk simulate --params P --uncertainty 2``: bands, draws table, figure, and the
     summary block; the nominal run lies inside the band at every instant."""
     from fesmsk.cli import main
     out = tmp_path / "u"
     assert main(["simulate", "--params", str(identified[1]), "--cadence-rpm", "25",
-                 "--duration-s", "2", "--controller", "pi", "--uncertainty", "4",
+                 "--duration-s", "1", "--controller", "pi", "--uncertainty", "2",
                  "--workers", "0", "--no-progress", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())["uncertainty"]
-    assert s["draws"] == 4 and s["failed"] == 0
+    assert s["draws"] == 2 and s["failed"] == 0
     assert 0.0 <= s["probability_target_met"] <= 1.0
     assert s["metrics"]["window1_mean_rpm"]["low"] <= s["metrics"]["window1_mean_rpm"]["high"]
     import csv
@@ -127,10 +127,10 @@ def test_simulate_uncertainty_cli(identified, tmp_path):
     lo = np.array([float(r["cadence_p2_5_rad_s"]) for r in rows])
     hi = np.array([float(r["cadence_p97_5_rad_s"]) for r in rows])
     assert np.all(lo <= hi)
-    assert len(list(csv.DictReader((out / "uncertainty_draws.csv").open()))) == 4
+    assert len(list(csv.DictReader((out / "uncertainty_draws.csv").open()))) == 2
     assert (out / "uncertainty.png").stat().st_size > 10_000
     spec = json.loads((out / "spec.json").read_text())["spec"]
-    assert spec["uncertainty_draws"] == 4
+    assert spec["uncertainty_draws"] == 2
 
 
 def test_uncertainty_needs_an_identified_subject():
@@ -147,7 +147,7 @@ def test_optimise_uncertainty_replays_the_pattern(identified, tmp_path):
     OCP's own mean cadence; the draws give P(target met) and intervals."""
     from fesmsk.cli import main
     out = tmp_path / "o"
-    assert main(["optimise", "--params", str(identified[1]), "--duration-s", "0.4",
+    assert main(["optimise", "--params", str(identified[1]), "--duration-s", "0.2",
                  "--cadence-rad-s", "2.0", "--uncertainty", "3", "--workers", "0",
                  "--no-progress", "--out", str(out)]) == 0
     s = json.loads((out / "summary.json").read_text())

@@ -400,8 +400,15 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
             if interrupt["exc"] is None:
                 try:
                     return fn(*args)
-                except Exception:
-                    raise
+                except Exception as exc:
+                    # a Ctrl-C landing inside a C call (e.g. DM.__array__) surfaces as a
+                    # SystemError "returned a result with an exception set" whose cause is
+                    # the KeyboardInterrupt: that is the interrupt, not an evaluation error
+                    inner = exc.__cause__ or exc.__context__
+                    if not (isinstance(exc, SystemError)
+                            and isinstance(inner, (KeyboardInterrupt, SystemExit))):
+                        raise
+                    interrupt["exc"] = inner
                 except BaseException as exc:    # KeyboardInterrupt, SystemExit
                     interrupt["exc"] = exc
             return [np.full(sh, np.nan) for sh in n_out_shapes]
