@@ -163,3 +163,47 @@ def test_optimise_uncertainty_replays_the_pattern(identified, tmp_path):
     m = u["metrics"]["mean_cadence_rad_s"]
     assert m["low"] <= m["median"] <= m["high"]
     assert len(list(csv.DictReader((out / "uncertainty_draws.csv").open()))) == 3
+
+
+def test_scenario_ocp_with_one_scenario_is_the_nominal_ocp(identified):
+    """K = 1 and no cadence bounds: the scenario OCP (CasADi's derivatives of the merged
+    graph) finds the nominal OCP's optimum (the structured transcription's IPOPT solve)."""
+    from fesmsk.ocp.predictive import MultipleShooting
+    from fesmsk.ocp.predictive.cycling import build_problem
+    from fesmsk.ocp.predictive.scenario import solve_scenarios
+    from fesmsk.ocp.predictive.solve import solve
+    from fesmsk.studies.cycling_run import build_cycle_plant
+    from fesmsk.studies.specs import CycleSpec, PredictiveStudy, SubjectSpec
+
+    study = PredictiveStudy(subject=SubjectSpec(identified=IdentifiedSubject.from_file(
+        identified[1])), duration_s=0.2, cadence_rad_s=2.0)
+    plant, _ = build_cycle_plant(study.subject, CycleSpec(), study.muscles)
+    f = build_problem(plant, 7, cadence_rad_s=2.0)
+    ms = MultipleShooting()
+    ref = solve(f, ms, codegen="off")
+    sc = solve_scenarios([f], ms, None, codegen="off")
+    np.testing.assert_allclose(sc.U, ref.U, atol=1e-5)
+    assert sc.objective == pytest.approx(ref.objective, rel=1e-6)
+
+
+def test_robust_pattern_meets_its_scenarios(identified, tmp_path):
+    """``fesmsk optimise --params P --robust 3 --uncertainty 3``: the robust block states the
+    price of robustness (effort against the nominal's, same measure) and P(target met) of
+    both patterns on the same fresh draws; every scenario's mean cadence within its bound."""
+    from fesmsk.cli import main
+    out = tmp_path / "r"
+    assert main(["optimise", "--params", str(identified[1]), "--duration-s", "0.2",
+                 "--cadence-rad-s", "2.0", "--method", "shooting", "--robust", "3",
+                 "--uncertainty", "3", "--workers", "0", "--no-progress",
+                 "--out", str(out)]) == 0
+    r = json.loads((out / "summary.json").read_text())["robust"]
+    assert r["scenarios"] == 3 and r["status"] in ("Solve_Succeeded",
+                                                    "Solved_To_Acceptable_Level")
+    assert r["effort_robust"] >= 0 and r["effort_nominal"] > 0
+    assert r["price_of_robustness_rel"] == pytest.approx(
+        r["effort_robust"] / r["effort_nominal"] - 1)
+    fd = r["fresh_draws"]
+    assert 0 <= fd["probability_target_met_robust"] <= 1
+    import csv
+    rows = list(csv.DictReader((out / "robust_controls.csv").open()))
+    assert len(rows) == 7

@@ -106,6 +106,9 @@ def predictive_study(args):
     if getattr(args, "uncertainty", None):
         kw["uncertainty_draws"] = int(args.uncertainty)
         kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
+    if getattr(args, "robust", None):
+        kw["robust_draws"] = int(args.robust)
+        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
     return PredictiveStudy(subject=subject_spec(args), duration_s=args.duration_s,
                            ergometer=cycle_spec(args), **kw)
 

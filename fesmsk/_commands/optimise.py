@@ -75,6 +75,11 @@ def register(subparsers) -> None:
                         "solve of a problem pays a 5-40 s compile; summary.json says which)")
     from fesmsk._commands._args import add_uncertainty_args
     add_uncertainty_args(p, "replay the optimal pattern on N draws of the identified subject: summary.json -> uncertainty (P(target met), cadence and power intervals), uncertainty_draws.csv")
+    p.add_argument("--robust", type=number(1, 200, integer=True), default=None, metavar="K",
+                   help="also optimise one pattern over K drawn subjects (scenario OCP, every "
+                        "scenario's mean cadence within 3 %% of the target): summary.json -> "
+                        "robust (price of robustness; with --uncertainty N, P(target met) of "
+                        "both patterns on N fresh draws), robust_controls.csv")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)

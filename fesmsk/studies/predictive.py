@@ -226,6 +226,7 @@ class PredictiveStudyResult:
     subject: dict
     codegen_used: str = "off"
     uncertainty: dict | None = None      # propagate_pattern's result (draws)
+    robust: dict | None = None           # robust_pattern's result (scenario OCP)
 
     def summary(self) -> dict:
         from fesmsk.ocp.predictive.report import summary  # noqa: PLC0415
@@ -234,6 +235,8 @@ class PredictiveStudyResult:
         summ["codegen"] = {"option": self.spec.codegen, "used": self.codegen_used}
         if self.uncertainty:
             summ["uncertainty"] = self.uncertainty["summary"]
+        if self.robust:
+            summ["robust"] = self.robust["summary"]
         return summ
 
     def write(self, out):
@@ -266,6 +269,11 @@ class PredictiveStudyResult:
                            np.asarray(sol.outputs["activation"]).T)),
                   name="fesmsk_optimise_activations")
         plot(f, sol, out / "optimal.png")
+        if self.robust:
+            t, w, _ = self.robust["pattern"]
+            write_csv(out / "robust_controls.csv", columns={
+                "time_s": t, **{f"{m}_pulse_width_us": 1e6 * w[:, j]
+                                for j, m in enumerate(plant.muscles)}})
         if self.uncertainty:
             write_csv(out / "uncertainty_draws.csv",
                       [{"draw": i, **d} for i, d in enumerate(self.uncertainty["draws"])])

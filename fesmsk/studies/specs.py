@@ -524,9 +524,14 @@ class PredictiveStudy:
     codegen: Literal["off", "on", "cached", "auto"] = "auto"
     uncertainty_draws: int = 0
     uncertainty_seed: int = 0
+    robust_draws: int = 0
 
     def __post_init__(self):
         _check_uncertainty(self)
+        check_range("robust_draws", self.robust_draws, 0, 200)
+        if self.robust_draws and self.subject.identified is None:
+            raise InputError("robust_draws", self.robust_draws, "0 without an identified "
+                             "subject (the scenarios are drawn from its params.json)")
         if not 0.0 < self.duration_s <= 600.0:
             raise InputError("duration_s", self.duration_s, "must be in (0, 600] s")
         check_range("cadence_rad_s", self.cadence_rad_s, 0.0, 30.0, "rad/s")
@@ -542,14 +547,29 @@ class PredictiveStudy:
         """Solve; the :class:`~fesmsk.studies.predictive.PredictiveStudyResult` (a failed
         solve raises :class:`~fesmsk.errors.SolverError` with IPOPT's status); with
         ``uncertainty_draws`` the pattern is also replayed on draws of the identified subject
-        (:func:`fesmsk.studies.uncertainty.propagate_pattern`)."""
+        (:func:`fesmsk.studies.uncertainty.propagate_pattern`); ``robust_draws`` K > 0 also
+        optimises one pattern over K drawn subjects (:mod:`fesmsk.studies.robust`)."""
         from fesmsk.studies.predictive import run_predictive_study  # noqa: PLC0415
         res = run_predictive_study(self, progress=progress)
+        if self.robust_draws:
+            from fesmsk.studies.robust import ROBUST_SEED_OFFSET, robust_pattern  # noqa: PLC0415
+            res.robust = robust_pattern(self, res, self.robust_draws,
+                                        self.uncertainty_seed + ROBUST_SEED_OFFSET, progress)
         if self.uncertainty_draws:
             from fesmsk.studies.uncertainty import propagate_pattern  # noqa: PLC0415
             res.uncertainty = propagate_pattern(self, res, self.uncertainty_draws,
                                                 self.uncertainty_seed, workers, scheduler,
                                                 progress)
+            if self.robust_draws:
+                ru = propagate_pattern(self, res, self.uncertainty_draws,
+                                       self.uncertainty_seed, workers, scheduler, progress,
+                                       pattern=res.robust["pattern"])
+                res.robust["summary"]["fresh_draws"] = {
+                    "draws": self.uncertainty_draws, "seed": self.uncertainty_seed,
+                    "probability_target_met_nominal":
+                        res.uncertainty["summary"]["probability_target_met"],
+                    "probability_target_met_robust": ru["summary"]["probability_target_met"],
+                    "mean_cadence_rad_s_robust": ru["summary"]["metrics"]["mean_cadence_rad_s"]}
         return res
 
 

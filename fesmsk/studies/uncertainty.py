@@ -241,20 +241,27 @@ def replay_pattern(study, identified, times_s, widths_s, x0_crank_rad: float,
             "mean_muscle_power_W": float(w["mean_muscle_power_W"]), "target_met": bool(ok)}
 
 
+def pattern_of(result):
+    """(times (N,), widths (N, n_muscles), (crank, cadence) at t = 0) of a solved
+    PredictiveStudyResult's optimal pattern."""
+    sol, plant = result.result.solution, result.plant
+    N = sol.U.shape[0]
+    hz = result.spec.frequency_hz
+    return (np.arange(N) / hz, plant.widths_of_controls(sol.U),
+            (float(sol.states["crank"][0]), float(sol.states["crank_dot"][0])))
+
+
 def propagate_pattern(study, result, n: int, seed: int = 0, workers=None, scheduler=None,
-                      progress: bool = False) -> dict:
-    """The nominal optimal pattern of ``result`` (a PredictiveStudyResult) replayed on ``n``
-    draws of the identified subject, and on the nominal subject itself: the ``uncertainty``
-    block (mean cadence and power, their 95 % intervals, P(target met))."""
+                      progress: bool = False, pattern=None) -> dict:
+    """The nominal optimal pattern of ``result`` (a PredictiveStudyResult; or ``pattern`` =
+    (times, widths, x0) of another pattern) replayed on ``n`` draws of the identified subject,
+    and on the nominal subject itself: the ``uncertainty`` block (mean cadence and power,
+    their 95 % intervals, P(target met))."""
     if study.subject.identified is None:
         raise InputError("uncertainty_draws", n, "needs an identified subject (--params)")
     from fesmsk.parallel import TaskRunner  # noqa: PLC0415
 
-    sol, plant = result.result.solution, result.plant
-    N = sol.U.shape[0]
-    times = np.arange(N) / study.frequency_hz
-    widths = plant.widths_of_controls(sol.U)
-    x0 = (float(sol.states["crank"][0]), float(sol.states["crank_dot"][0]))
+    times, widths, x0 = pattern_of(result) if pattern is None else pattern
     subjects, report = draw_subjects(study.subject.identified, n, seed)
     tasks = [(study, None, times, widths, *x0)] + [(study, s, times, widths, *x0)
                                                    for s in subjects]

@@ -1,0 +1,87 @@
+"""A robust stimulation pattern: one pattern optimised over K drawn subjects at once.
+
+``fesmsk optimise --params P --robust K`` (``PredictiveStudy.robust_draws``): the nominal
+OCP is solved first (:mod:`fesmsk.studies.predictive`); then K subjects are drawn from the
+identification's covariance (:func:`fesmsk.studies.uncertainty.draw_subjects`, seed
+``uncertainty_seed``), each compiled into its plant and formulated as the nominal problem
+(same grid, goals and bounds, the nominal optimum as guess), and one pattern is optimised for
+all of them (:func:`fesmsk.ocp.predictive.scenario.solve_scenarios`): the mean of their costs,
+with every scenario's mean cadence held within ±``ROBUST_TOLERANCE_REL`` of the target — a
+margin inside the ±5 % of "target met", so that fresh draws meet it too.
+
+Reported (``summary.json`` → ``robust``): the price of robustness — the effort of the robust
+pattern against the nominal optimum's (mean squared normalised width, Coelho 2025 eq. 7's
+effort term, the same number for both) — and, when ``uncertainty_draws`` N > 0, both
+patterns replayed on the same N *fresh* draws (seed ``uncertainty_seed``; the scenarios use
+seed + :data:`ROBUST_SEED_OFFSET`): P(target met) nominal and robust.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from fesmsk.errors import InputError
+
+__all__ = ["robust_pattern", "ROBUST_TOLERANCE_REL", "ROBUST_SEED_OFFSET", "effort_of"]
+
+#: the scenarios' mean cadence bound, inside PATTERN_TOLERANCE_REL (5 %)
+ROBUST_TOLERANCE_REL = 0.03
+#: the scenarios are drawn with uncertainty_seed + this, so that the fresh draws (seed
+#: uncertainty_seed) that judge both patterns are not the scenarios
+ROBUST_SEED_OFFSET = 1_000_003
+
+
+def effort_of(widths_s, bounds_us) -> float:
+    """Mean squared pulse width normalised to ``bounds_us`` (the OCP's effort term)."""
+    lo, hi = (1e-6 * b for b in bounds_us)
+    u = (np.asarray(widths_s, float) - lo) / (hi - lo)
+    return float(np.mean(u ** 2))
+
+
+def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False) -> dict:
+    """The robust pattern of ``study`` over ``k`` drawn subjects (module docstring), with
+    ``nominal`` the solved PredictiveStudyResult. Returns {'pattern': (times, widths, x0),
+    'summary': the ``robust`` block}."""
+    from fesmsk.ocp.predictive import DirectCollocation, MultipleShooting  # noqa: PLC0415
+    from fesmsk.ocp.predictive.cycling import build_problem  # noqa: PLC0415
+    from fesmsk.ocp.predictive.scenario import solve_scenarios  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
+    from fesmsk.studies.uncertainty import draw_subjects, pattern_of  # noqa: PLC0415
+
+    if study.subject.identified is None:
+        raise InputError("robust_draws", k, "needs an identified subject (--params)")
+    if study.periodic is not None:
+        raise InputError("robust_draws", k, "not with a periodic problem (a rolling start only)")
+    f0, sol0 = nominal.result.formulation, nominal.result.solution
+    N = f0.n_intervals
+    subjects, report = draw_subjects(study.subject.identified, k, seed)
+    fs = []
+    for s in subjects:
+        plant, _ = build_cycle_plant(dataclasses.replace(study.subject, identified=s),
+                                     study.ergometer, study.muscles)
+        m = f0.meta
+        fs.append(build_problem(plant, N, cadence_rad_s=m["cadence_rad_s"],
+                                power_W=m["power_W"], frequency_hz=m["frequency_hz"],
+                                power_weight=m["power_weight"], power_mode=m["power_mode"],
+                                initial_cadence_rad_s=m["initial_cadence_rad_s"],
+                                pulse_width_bounds_us=m["pulse_width_bounds_us"],
+                                guess=(sol0.X, sol0.U)))
+    method = DirectCollocation() if study.method == "collocation" else MultipleShooting()
+    c = study.cadence_rad_s
+    rs = solve_scenarios(fs, method, (c * (1 - ROBUST_TOLERANCE_REL),
+                                      c * (1 + ROBUST_TOLERANCE_REL)),
+                         max_iter=study.max_iter, codegen=study.codegen, warm_controls=sol0.U)
+    times, w_nom, x0 = pattern_of(nominal)
+    w_rob = nominal.plant.widths_of_controls(rs.U)
+    bounds = f0.meta["pulse_width_bounds_us"]
+    e_nom, e_rob = effort_of(w_nom, bounds), effort_of(w_rob, bounds)
+    x0r = (x0[0], float(rs.X[0][0, nominal.plant.state_index("crank_dot")]))
+    summary = {**report, "scenarios": k, "status": rs.status, "iterations": rs.iterations,
+               "wall_time_s": rs.wall_time_s, "build_time_s": rs.build_time_s,
+               "scenario_mean_cadence_bounds_rad_s": [c * (1 - ROBUST_TOLERANCE_REL),
+                                                      c * (1 + ROBUST_TOLERANCE_REL)],
+               "effort_nominal": e_nom, "effort_robust": e_rob,
+               "price_of_robustness_rel": (e_rob / e_nom - 1.0) if e_nom > 0 else None}
+    return {"pattern": (times, w_rob, x0r), "summary": summary, "controls": rs.U}
