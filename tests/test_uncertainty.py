@@ -184,6 +184,9 @@ def test_scenario_ocp_with_one_scenario_is_the_nominal_ocp(identified):
     sc = solve_scenarios([f], ms, None, codegen="off")
     np.testing.assert_allclose(sc.U, ref.U, atol=1e-5)
     assert sc.objective == pytest.approx(ref.objective, rel=1e-6)
+    # the quasi-Newton variant on the scenarios' structured derivatives (what --robust uses)
+    lm = solve_scenarios([f], ms, None, codegen="off", hessian="limited-memory")
+    assert lm.objective == pytest.approx(ref.objective, rel=1e-4)
 
 
 def test_robust_pattern_meets_its_scenarios(identified, tmp_path):

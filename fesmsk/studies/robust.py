@@ -6,7 +6,9 @@ identification's covariance (:func:`fesmsk.studies.uncertainty.draw_subjects`, s
 ``uncertainty_seed``), each compiled into its plant and formulated as the nominal problem
 (same grid, goals and bounds, the nominal optimum as guess), and one pattern is optimised for
 all of them (:func:`fesmsk.ocp.predictive.scenario.solve_scenarios`): the mean of their costs,
-with every scenario's mean cadence held within ±``ROBUST_TOLERANCE_REL`` of the target — a
+with every scenario's mean cadence held within ±``ROBUST_TOLERANCE_REL`` of the target (the
+scenarios' transcriptions on the VM: their compiled structured derivatives would not be used,
+and compiling one per drawn plant cost ~40 s each) — a
 margin inside the ±5 % of "target met", so that fresh draws meet it too.
 
 Reported (``summary.json`` → ``robust``): the price of robustness — the effort of the robust
@@ -72,7 +74,8 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     c = study.cadence_rad_s
     rs = solve_scenarios(fs, method, (c * (1 - ROBUST_TOLERANCE_REL),
                                       c * (1 + ROBUST_TOLERANCE_REL)),
-                         max_iter=study.max_iter, codegen=study.codegen, warm_controls=sol0.U)
+                         max_iter=study.max_iter, codegen="off", warm_controls=sol0.U,
+                         hessian="limited-memory")
     times, w_nom, x0 = pattern_of(nominal)
     w_rob = nominal.plant.widths_of_controls(rs.U)
     bounds = f0.meta["pulse_width_bounds_us"]

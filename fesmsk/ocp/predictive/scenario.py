@@ -46,7 +46,7 @@ class ScenarioSolution:
 
 def solve_scenarios(formulations, method, mean_cadence_bounds=None, state: str = "crank_dot",
                     max_iter: int = 500, codegen: str | None = "off",
-                    warm_controls=None) -> ScenarioSolution:
+                    warm_controls=None, hessian: str = "exact") -> ScenarioSolution:
     """Solve the scenario OCP of ``formulations`` (module docstring); ``mean_cadence_bounds``
     (lo, hi) rad/s on every scenario's mean node cadence (``state``); ``warm_controls`` (N,
     n_controls) physical, e.g. the nominal optimum."""
@@ -69,29 +69,58 @@ def solve_scenarios(formulations, method, mean_cadence_bounds=None, state: str =
         w0[0] = np.clip((np.asarray(warm_controls, float) / f0.u_scale).ravel(order="C"),
                         lbw[0], ubw[0])
     J, gs, lbg, ubg = 0, [], [], []
+    grads, jacs = [], []
     i_w = p0.state_index(state)
+    nglob = nP + sum(nX + (nlp.w.shape[0] - nX - nP) for nlp in nlps)
+    pp = ca.MX.sym("p", 0)
+    off = nP
     for k, (f, nlp) in enumerate(zip(fs, nlps)):
         nz = nlp.w.shape[0] - nX - nP
         Xk, Zk = ca.MX.sym(f"X{k}", nX), ca.MX.sym(f"Z{k}", nz)
-        fk, gk = ca.Function(f"scenario{k}", [nlp.w], [nlp.f, nlp.g])(ca.vertcat(Xk, P, Zk))
+        wk = ca.vertcat(Xk, P, Zk)
+        fk, gk = ca.Function(f"scenario{k}", [nlp.w], [nlp.f, nlp.g])(wk)
         J = J + fk / len(fs)
         gs.append(gk)
         lbg.append(nlp.lbg)
         ubg.append(nlp.ubg)
+        # the scenario's structured derivatives, columns moved to the merged layout
+        loc = np.concatenate([off + np.arange(nX), np.arange(nP), off + nX + np.arange(nz)])
+        Sel = ca.DM(ca.Sparsity.triplet(loc.size, nglob, list(range(loc.size)),
+                                        loc.tolist()), 1.0)
+        _, gr = nlp.functions["grad_f"](wk, pp)
+        _, jg = nlp.functions["jac_g"](wk, pp)
+        grads.append(ca.mtimes(Sel.T, gr) / len(fs))
+        jacs.append(ca.mtimes(jg, Sel))
         if mean_cadence_bounds is not None:
             Xs = ca.reshape(Xk, p0.nx, N + 1)
             mean = ca.sum2(Xs[i_w, :N]) * float(f.x_scale[i_w]) / N
             gs.append(mean)
+            row = np.zeros((1, nglob))
+            row[0, off + i_w + p0.nx * np.arange(N)] = float(f.x_scale[i_w]) / N
+            jacs.append(ca.DM(ca.sparsify(ca.DM(row))))
             lbg.append(np.array([float(mean_cadence_bounds[0])]))
             ubg.append(np.array([float(mean_cadence_bounds[1])]))
         ws += [Xk, Zk]
         w0 += [nlp.w0[:nX], nlp.w0[nX + nP:]]
         lbw += [nlp.lbw[:nX], nlp.lbw[nX + nP:]]
         ubw += [nlp.ubw[:nX], nlp.ubw[nX + nP:]]
+        off += nX + nz
     w = ca.vertcat(*ws)
+    g = ca.vertcat(*gs)
     opts = {**QUIET_OPTIONS, "ipopt.max_iter": int(max_iter), "ipopt.tol": 1e-8,
             "ipopt.mu_strategy": "adaptive"}
-    solver = ca.nlpsol("scenario_ocp", "ipopt", {"x": w, "f": J, "g": ca.vertcat(*gs)}, opts)
+    if hessian == "limited-memory":
+        # the scenarios' own structured gradient and Jacobian (compiled C when their
+        # interval Functions are), a quasi-Newton Hessian: no derivative of the merged graph
+        opts.update({"ipopt.hessian_approximation": "limited-memory", "calc_lam_p": False,
+                     "grad_f": ca.Function("scenario_grad_f", [w, pp],
+                                           [J, ca.densify(sum(grads[1:], grads[0]))],
+                                           ["x", "p"], ["f", "grad_f_x"]),
+                     "jac_g": ca.Function("scenario_jac_g", [w, pp], [g, ca.vertcat(*jacs)],
+                                          ["x", "p"], ["g", "jac_g_x"])})
+    elif hessian != "exact":
+        raise InputError("hessian", hessian, "exact or limited-memory")
+    solver = ca.nlpsol("scenario_ocp", "ipopt", {"x": w, "f": J, "g": g}, opts)
     build = time.perf_counter() - t0
     sol = solver(x0=np.concatenate(w0), lbx=np.concatenate(lbw), ubx=np.concatenate(ubw),
                  lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
