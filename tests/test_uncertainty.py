@@ -131,6 +131,11 @@ def test_simulate_uncertainty_cli(identified, tmp_path):
     assert (out / "uncertainty.png").stat().st_size > 10_000
     spec = json.loads((out / "spec.json").read_text())["spec"]
     assert spec["uncertainty_draws"] == 2
+    # `fesmsk run spec.json` reproduces the draws (same seed, same subjects, same bands)
+    assert main(["run", str(out / "spec.json"), "--workers", "0", "--no-progress",
+                 "--out", str(tmp_path / "again")]) == 0
+    s2 = json.loads((tmp_path / "again" / "summary.json").read_text())["uncertainty"]
+    assert s2["metrics"] == s["metrics"]
 
 
 def test_uncertainty_needs_an_identified_subject():

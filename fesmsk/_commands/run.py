@@ -59,8 +59,11 @@ def _run(args) -> int:
         return report_identification(rows, args.out)
     command, report = _reporters()[kind_of(spec)]
     outs = OutputSet(args.out, command).begin()
+    # studies that run tasks on a pool: a tuning/seat/design study, or a run's uncertainty
+    # draws (cycling-run, predictive-study)
     extra = {"workers": args.workers} if kind_of(spec) in ("tuning-study", "seat-study",
-                                                            "design-study") \
+                                                            "design-study", "cycling-run",
+                                                            "predictive-study") \
         and args.workers is not None else {}
     res = spec.run(progress=not args.no_progress, **extra)
     res.write(outs.tmp)
