@@ -75,7 +75,7 @@ def test_unconstrained_nmpc_equals_discrete_lqr():
                                            *[ca.mtimes(ca.DM(Lr), U[:, k]) for k in range(N)],
                                            ca.mtimes(ca.DM(Lp), X[:, N]))
 
-    cost = LeastSquaresCost(residual, 2, 1, 1, N, 1, np.ones(2), np.eye(1))
+    cost = LeastSquaresCost(residual, 2, 1, N, 1, np.ones(2), np.eye(1))
     for solver in ("daqp", "qrqp"):
         rh = RecedingHorizon(m, cost, np.eye(1), -1e3, 1e3, qp_solver=solver)
         for x0 in (np.array([0.7, -0.4]), np.array([-1.2, 2.0])):
@@ -142,7 +142,7 @@ def test_full_mode_equals_the_ipopt_ocp_of_the_same_horizon(ramos):
                           math.sqrt(2 * w["effort"] / (N * nm)) * ca.vec(un),
                           math.sqrt(2 * w["coactivation"] / (N * len(pairs))) * co)
 
-    cost = LeastSquaresCost(residual, plant.nx, nm, nm, N, 1, sc, np.eye(nm))
+    cost = LeastSquaresCost(residual, plant.nx, nm, N, 1, sc, np.eye(nm))
     rh = RecedingHorizon(m, cost, np.eye(nm), f.u_lower, f.u_upper)
     xs0 = f.x_guess[0] / sc
     xs0[i_w] = target / sc[i_w]

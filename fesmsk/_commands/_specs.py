@@ -70,6 +70,19 @@ def reference_spec(args):
                                   rename={"reference_profile": "profile"}))
 
 
+def _draw_fields(args, robust: bool = False) -> dict:
+    """``uncertainty_draws`` / ``uncertainty_seed`` (and ``robust_draws``) of --uncertainty,
+    --uncertainty-seed (and --robust); empty when no draws are asked for."""
+    kw = {}
+    if getattr(args, "uncertainty", None):
+        kw["uncertainty_draws"] = int(args.uncertainty)
+    if robust and getattr(args, "robust", None):
+        kw["robust_draws"] = int(args.robust)
+    if kw:
+        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
+    return kw
+
+
 def cycling_run(args, tuned: dict | None = None, muscles=None):
     """:class:`CyclingRun` of ``fesmsk simulate``'s flags (``--fatigue`` = fatigue=ramos2017)."""
     from fesmsk.studies.specs import CyclingRun  # noqa: PLC0415
@@ -88,9 +101,7 @@ def cycling_run(args, tuned: dict | None = None, muscles=None):
     kw = _given(args, "duration_s", "initial_cadence_rpm", "max_step_s")
     if muscles is not None:
         kw["muscles"] = tuple(muscles)
-    if getattr(args, "uncertainty", None):
-        kw["uncertainty_draws"] = int(args.uncertainty)
-        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
+    kw.update(_draw_fields(args))
     return CyclingRun(subject=subject_spec(args), reference=reference_spec(args),
                       ergometer=cycle_spec(args), controller=controller_spec(args, tuned),
                       disturbances=tuple(dist), **kw)
@@ -103,12 +114,7 @@ def predictive_study(args):
     kw = _given(args, "cadence_rad_s", "power_w", "power_weight", "frequency_hz",
                 "initial_cadence_rad_s", "periodic", "method", "mode", "max_iter", "codegen",
                 rename={"power_w": "power_W"})
-    if getattr(args, "uncertainty", None):
-        kw["uncertainty_draws"] = int(args.uncertainty)
-        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
-    if getattr(args, "robust", None):
-        kw["robust_draws"] = int(args.robust)
-        kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
+    kw.update(_draw_fields(args, robust=True))
     return PredictiveStudy(subject=subject_spec(args), duration_s=args.duration_s,
                            ergometer=cycle_spec(args), **kw)
 

@@ -24,7 +24,7 @@ from fesmsk.errors import InputError
 from fesmsk.muscles.channels import split_side, with_side
 
 __all__ = ["StimulationController", "ClosedLoop", "PulseReplay", "PulseInputReplay",
-           "describe_drive"]
+           "describe_drive", "reference_value"]
 
 
 class StimulationController:
@@ -90,9 +90,7 @@ class ClosedLoop(StimulationController):
         return {ch: [self.muscles[i] for i in idx] for ch, idx in self.index.items()}
 
     def reference_at(self, t_s):
-        r = self.reference
-        return r(t_s) if callable(r) else (np.full(np.shape(t_s), float(r)) if np.ndim(t_s)
-                                           else float(r))
+        return reference_value(self.reference, t_s)
 
     def reset(self, crank_rad=0.0, crank_velocity_rad_s=0.0):
         self.sensor.reset(crank_rad, crank_velocity_rad_s)
@@ -127,6 +125,14 @@ class ClosedLoop(StimulationController):
     def describe(self) -> dict:
         return {"controller": self.controller.describe(), "sensor": self.sensor.describe(),
                 **describe_drive(self.stimulator, self.reference)}
+
+
+def reference_value(reference, t_s):
+    """A program's reference cadence (rad/s) at ``t_s`` (scalar or array): a
+    :class:`~fesmsk.control.profiles.ReferenceProfile` (any callable) or a constant."""
+    if callable(reference):
+        return reference(t_s)
+    return np.full(np.shape(t_s), float(reference)) if np.ndim(t_s) else float(reference)
 
 
 def describe_drive(stimulator, reference) -> dict:

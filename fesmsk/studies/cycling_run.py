@@ -120,9 +120,8 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
     before its disturbances), else ``plant``."""
     from fesmsk.control.nmpc import (NMPC_PRESETS, NMPCOptions, NMPCProgram,  # noqa: PLC0415
                                      preset_for)
-    from fesmsk.control.sensors import IdealSensor, NoisySensor  # noqa: PLC0415
-    from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
     from fesmsk.control.build import plant_channels  # noqa: PLC0415
+    from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
 
     if ctrl.sensor != "ideal":
         raise InputError("sensor", ctrl.sensor, "ideal with the nmpc controller (Rothe's "
@@ -135,9 +134,7 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
     elif model is None:
         model = plant
     stim = Stimulator(ctrl.max_pulse_width_us, ctrl.us_per_percent, ctrl.frequency_hz)
-    sensor = IdealSensor(1.0 / ctrl.frequency_hz, ctrl.filter_s)
-    if "noise" in disturbances:
-        sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
+    sensor = sensor_of(ctrl, plant, 1.0 / ctrl.frequency_hz, disturbances)
     chans = tuple(f"{c}_{s}" for s in ("r", "l") for c in channel_set(ctrl.channels)
                   if c in plant_channels(model))
     preset = ctrl.nmpc_preset or preset_for({c.rsplit("_", 1)[0] for c in chans})
@@ -146,13 +143,24 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
                                    preset=preset, **NMPC_PRESETS[preset]))
 
 
+def sensor_of(ctrl, plant, ts_s: float, disturbances: dict):
+    """The sensor chain of a controller spec sampled every ``ts_s``: Rothe's encoder or the
+    ideal sensor (``filter_s``), under Ramos's noise when the run has it."""
+    from fesmsk.control.build import rothe_zero_of  # noqa: PLC0415
+    from fesmsk.control.sensors import IdealSensor, NoisySensor, RotheEncoder  # noqa: PLC0415
+
+    sensor = (RotheEncoder(rothe_zero_of(plant), ts_s=ts_s) if ctrl.sensor == "rothe"
+              else IdealSensor(ts_s, ctrl.filter_s))
+    if "noise" in disturbances:
+        sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
+    return sensor
+
+
 def build_program(ctrl, plant, profile, disturbances: dict):
     """The :class:`~fesmsk.control.stimulation.ClosedLoop` of a :class:`ControllerSpec` on
     ``plant`` (its ``tuned`` gains and windows override the fields)."""
     from fesmsk.control.build import (closed_loop, make_law, plant_channels,  # noqa: PLC0415
-                                      ramos2017_preset, rothe_windows, rothe_zero_of,
-                                      schedule_from_degrees)
-    from fesmsk.control.sensors import IdealSensor, NoisySensor, RotheEncoder  # noqa: PLC0415
+                                      ramos2017_preset, rothe_windows, schedule_from_degrees)
     from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
 
     tuned = ctrl.tuned or {}
@@ -167,10 +175,7 @@ def build_program(ctrl, plant, profile, disturbances: dict):
     kind = ctrl.kind
     ts = check_range("ts_s", controller_ts(ctrl), 1e-3, 1.0, "s")
     stim = Stimulator(ctrl.max_pulse_width_us, ctrl.us_per_percent, ctrl.frequency_hz)
-    sensor = (RotheEncoder(rothe_zero_of(plant), ts_s=ts) if ctrl.sensor == "rothe"
-              else IdealSensor(ts, ctrl.filter_s))
-    if "noise" in disturbances:
-        sensor = NoisySensor(sensor, disturbances["noise"], seed=ctrl.seed)
+    sensor = sensor_of(ctrl, plant, ts, disturbances)
     chans = tuple(c for c in channel_set(ctrl.channels) if c in plant_channels(plant))
     if not chans:
         raise InputError("channels", ctrl.channels,

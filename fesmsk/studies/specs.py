@@ -392,13 +392,15 @@ class ControllerSpec:
 
 
 def _check_uncertainty(spec) -> None:
-    """The ``uncertainty_draws`` / ``uncertainty_seed`` fields of a study spec."""
+    """The ``uncertainty_draws`` / ``uncertainty_seed`` (and ``robust_draws``) fields of a
+    study spec."""
     check_range("uncertainty_draws", spec.uncertainty_draws, 0, 100000)
     check_range("uncertainty_seed", spec.uncertainty_seed, 0, 2 ** 32 - 1)
-    if spec.uncertainty_draws and spec.subject.identified is None:
-        raise InputError("uncertainty_draws", spec.uncertainty_draws,
-                         "0 without an identified subject (the draws come from its "
-                         "params.json covariance)")
+    check_range("robust_draws", getattr(spec, "robust_draws", 0), 0, 200)
+    for name in ("uncertainty_draws", "robust_draws"):
+        if getattr(spec, name, 0) and spec.subject.identified is None:
+            raise InputError(name, getattr(spec, name), "0 without an identified subject "
+                             "(the draws come from its params.json covariance)")
 
 
 def check_disturbances(items, field: str = "disturbances") -> dict:
@@ -528,10 +530,6 @@ class PredictiveStudy:
 
     def __post_init__(self):
         _check_uncertainty(self)
-        check_range("robust_draws", self.robust_draws, 0, 200)
-        if self.robust_draws and self.subject.identified is None:
-            raise InputError("robust_draws", self.robust_draws, "0 without an identified "
-                             "subject (the scenarios are drawn from its params.json)")
         if not 0.0 < self.duration_s <= 600.0:
             raise InputError("duration_s", self.duration_s, "must be in (0, 600] s")
         check_range("cadence_rad_s", self.cadence_rad_s, 0.0, 30.0, "rad/s")

@@ -167,21 +167,29 @@ def propagate_cycling(run, n: int, seed: int = 0, workers=None, scheduler=None,
     """Run ``n`` draws of ``run`` (its subject must be identified) and summarise them."""
     if run.subject.identified is None:
         raise InputError("--uncertainty", n, "needs an identified subject (--params)")
-    from fesmsk.parallel import TaskRunner  # noqa: PLC0415
-
     subjects, report = draw_subjects(run.subject.identified, n, seed)
     specs = [dataclasses.replace(run, subject=dataclasses.replace(run.subject, identified=s))
              for s in subjects]
+    outs = _map_draws(run_draw, [(s,) for s in specs], workers, scheduler, progress,
+                      "uncertainty draws")
+    return summarise(outs, report)
+
+
+def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list:
+    """[fn(*t) for t in tasks] on the pool or Dask, with a tqdm bar when ``progress``."""
+    from fesmsk.parallel import TaskRunner  # noqa: PLC0415
+
     bar = None
     if progress:
         from tqdm import tqdm  # noqa: PLC0415
-        bar = tqdm(total=len(specs), desc="uncertainty draws", unit="draw", leave=False)
-    with TaskRunner(workers, scheduler) as runner:
-        outs = runner.map(run_draw, [(s,) for s in specs],
-                          on_done=(lambda: bar.update(1)) if bar is not None else None)
-    if bar is not None:
-        bar.close()
-    return summarise(outs, report)
+        bar = tqdm(total=len(tasks), desc=desc, unit="draw", leave=False)
+    try:
+        with TaskRunner(workers, scheduler) as runner:
+            return runner.map(fn, tasks,
+                              on_done=(lambda: bar.update(1)) if bar is not None else None)
+    finally:
+        if bar is not None:
+            bar.close()
 
 
 def summarise(outs: list, report: dict) -> dict:
@@ -259,21 +267,11 @@ def propagate_pattern(study, result, n: int, seed: int = 0, workers=None, schedu
     their 95 % intervals, P(target met))."""
     if study.subject.identified is None:
         raise InputError("uncertainty_draws", n, "needs an identified subject (--params)")
-    from fesmsk.parallel import TaskRunner  # noqa: PLC0415
-
     times, widths, x0 = pattern_of(result) if pattern is None else pattern
     subjects, report = draw_subjects(study.subject.identified, n, seed)
     tasks = [(study, None, times, widths, *x0)] + [(study, s, times, widths, *x0)
                                                    for s in subjects]
-    bar = None
-    if progress:
-        from tqdm import tqdm  # noqa: PLC0415
-        bar = tqdm(total=len(tasks), desc="pattern on draws", unit="draw", leave=False)
-    with TaskRunner(workers, scheduler) as runner:
-        outs = runner.map(replay_pattern, tasks,
-                          on_done=(lambda: bar.update(1)) if bar is not None else None)
-    if bar is not None:
-        bar.close()
+    outs = _map_draws(replay_pattern, tasks, workers, scheduler, progress, "pattern on draws")
     nominal, draws = outs[0], outs[1:]
     ok = [d for d in draws if not d["error"]]
     block = {**report, "failed": len(draws) - len(ok),

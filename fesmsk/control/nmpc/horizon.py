@@ -48,7 +48,7 @@ class LeastSquaresCost:
     the plant's controls P = S d and decisions D, and the reference rows; scaling is applied
     here (X = Xs ∘ x_scale)."""
 
-    def __init__(self, residual, nx, nd, n_controls, N, n_ref, x_scale, S):
+    def __init__(self, residual, nx, nd, N, n_ref, x_scale, S):
         Xs = ca.SX.sym("Xs", nx, N + 1)
         Dd = ca.SX.sym("d", nd, N)
         ref = ca.SX.sym("ref", n_ref, N + 1)

@@ -107,8 +107,7 @@ class IntervalModel:
     # ----------------------------------------------------------------- evaluation
     def _unpack_jac(self, jnz, n):
         J = np.zeros((n, self.nr, self.nv))
-        vals = np.asarray(jnz).reshape(n, -1) if n > 1 else np.asarray(jnz).reshape(1, -1)
-        J[:, self._rows, self._cols] = vals
+        J[:, self._rows, self._cols] = np.asarray(jnz).reshape(n, -1)
         return J
 
     def linearise(self, Xs, P, Z, k0: int):

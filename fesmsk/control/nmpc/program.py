@@ -44,7 +44,8 @@ import numpy as np
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon
 from fesmsk.control.nmpc.model import IntervalModel
 from fesmsk.control.nmpc.observer import CrankEKF, ObserverTuning
-from fesmsk.control.stimulation import StimulationController, describe_drive
+from fesmsk.control.stimulation import (StimulationController, describe_drive,
+                                        reference_value)
 from fesmsk.errors import InputError, check_choice, check_range
 from fesmsk.muscles.channels import split_side, with_side
 
@@ -198,28 +199,26 @@ class NMPCProgram(StimulationController):
         self.d_hi = np.array([float(np.min(rho_max[self.S[:, j] > 0]))
                               for j in range(len(self.decisions))])
         self.d_lo = np.zeros(len(self.decisions))
-        self._pd0 = np.array([model.ding[int(np.argmax(self.S[:, j]))].pd0_s
-                              for j in range(len(self.decisions))])
+        first = [model.ding[int(np.argmax(self.S[:, j]))] for j in range(len(self.decisions))]
+        self._pd0 = np.array([p.pd0_s for p in first])
+        self._pdt = np.array([p.pdt_s for p in first])
         self._wmax = wmax
-        self.cost = LeastSquaresCost(self._residual, model.nx, len(self.decisions),
-                                     model.np_, self.N, 1, sc, self.S)
-        E = np.zeros(model.nx)
-        E[self.i_th], E[self.i_w] = 0.5 * h * h / sc[self.i_th], h / sc[self.i_w]
-        self.horizon = RecedingHorizon(self.interval, self.cost, self.S, self.d_lo, self.d_hi,
-                                       o.qp_solver, disturbance_rows=E)
+        self.cost = LeastSquaresCost(self._residual, model.nx, len(self.decisions), self.N, 1,
+                                     sc, self.S)
         forces = [model.state_index(f"F_{m}") for m in self.muscles]
         fref = list(model.reference_force_N) or [1000.0] * len(forces)
         self.ekf = CrankEKF(self.interval, self.i_th, self.i_w, forces, fref,
                             o.tuning or ObserverTuning.for_sensor(sensor))
+        # the prediction's load disturbance enters as the observer's does (its column E)
+        self.horizon = RecedingHorizon(self.interval, self.cost, self.S, self.d_lo, self.d_hi,
+                                       o.qp_solver, disturbance_rows=self.ekf.E)
         self.reset()
 
     # ------------------------------------------------------------------ the cost
     def _u_norm(self, D):
         """ũ of decisions D (nd, N): normalised channel pulse widths (module docstring)."""
-        pdt = np.array([self.model_plant.ding[int(np.argmax(self.S[:, j]))].pdt_s
-                        for j in range(len(self.decisions))])
         n = D.shape[1]
-        pd0, pdt = ca.repmat(ca.DM(self._pd0), 1, n), ca.repmat(ca.DM(pdt), 1, n)
+        pd0, pdt = ca.repmat(ca.DM(self._pd0), 1, n), ca.repmat(ca.DM(self._pdt), 1, n)
         rho = ca.fmin(D, 1.0 - 1e-9)
         width = pd0 - pdt * ca.log(1.0 - rho)
         return (width - pd0) / ca.repmat(ca.DM(self._wmax - self._pd0), 1, n)
@@ -249,9 +248,7 @@ class NMPCProgram(StimulationController):
 
     # ------------------------------------------------------------------ helpers
     def reference_at(self, t_s):
-        r = self.reference
-        return r(t_s) if callable(r) else (np.full(np.shape(t_s), float(r)) if np.ndim(t_s)
-                                           else float(r))
+        return reference_value(self.reference, t_s)
 
     def _ref_nodes(self, k0):
         t = (k0 + np.arange(self.N + 1)) * self.ts_s
@@ -276,7 +273,6 @@ class NMPCProgram(StimulationController):
         x0 = self.model_plant.initial_state(crank_rad, crank_velocity_rad_s)
         xs0 = x0 / self.x_scale
         self.ekf.reset(xs0)
-        self.k = 0
         plan = self.horizon.initial_plan(xs0, 0)
         self.plan = self.horizon.solve(plan, xs0, self._ref_nodes(0),
                                        self.options.startup_iterations, self.options.tol)
@@ -289,16 +285,10 @@ class NMPCProgram(StimulationController):
         self._next_snapshot = 0.0
         self._true = None
 
-    def observe(self, t_s, x, state_names=None):
-        """The simulator's full-state hook: kept for ``observer=False`` (ideal state); a
-        plant with other states than the model's (e.g. fatigue) is read by the model's state
-        names when ``state_names`` are given, else by position."""
-        x = np.asarray(x, float)
-        if state_names is not None:
-            idx = {n: i for i, n in enumerate(state_names)}
-            x = np.array([x[idx[n]] if n in idx else r for n, r in
-                          zip(self.model_plant.state_names, self.model_plant.rest_state)])
-        self._true = x
+    def observe(self, t_s, x):
+        """The simulator's full-state hook: kept for ``observer=False`` (ideal state; the
+        model's states are read by position, the plant's extra states, e.g. fatigue, last)."""
+        self._true = np.asarray(x, float)
 
     def sample(self, t_s, crank_rad, crank_velocity_rad_s, flywheel_rad_s=math.nan):
         o = self.options

@@ -284,10 +284,9 @@ def joint_covariance(fit1, fit2, knee_rad, C_core, poly_cov, degree) -> tuple:
     jc = [fit2.fixed_names.index(nm) for nm in names]
     n = len(knee_rad)
     S = fit2.sensitivity[:n, :]
-    P = np.linalg.pinv(np.vander(knee_rad, degree + 1, increasing=True))
-    C_core_all = C_core
-    C11 = C_core_all[np.ix_(jc, jc)]
-    C21 = P @ S @ C_core_all[:, jc]
+    P = polynomial_map(knee_rad, degree)
+    C11 = C_core[np.ix_(jc, jc)]
+    C21 = P @ S @ C_core[:, jc]
     top = np.hstack([C11, C21.T])
     bottom = np.hstack([C21, poly_cov])
     names += [f"a_theta_poly_{k}" for k in range(degree + 1)]
@@ -295,10 +294,15 @@ def joint_covariance(fit1, fit2, knee_rad, C_core, poly_cov, degree) -> tuple:
     return tuple(names), 0.5 * (Sig + Sig.T)
 
 
+def polynomial_map(knee_rad, degree) -> np.ndarray:
+    """P: the least-squares polynomial coefficients (ascending powers) of values at
+    ``knee_rad`` are P @ values."""
+    return np.linalg.pinv(np.vander(knee_rad, degree + 1, increasing=True))
+
+
 def fit_polynomial(knee_rad, a, cov_a, degree):
     """Least-squares polynomial (ascending powers) through (θ, a) and its covariance P C Pᵀ."""
-    V = np.vander(knee_rad, degree + 1, increasing=True)
-    P = np.linalg.pinv(V)
+    P = polynomial_map(knee_rad, degree)
     return P @ a, P @ cov_a @ P.T
 
 

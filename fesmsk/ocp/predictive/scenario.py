@@ -97,7 +97,7 @@ def solve_scenarios(formulations, method, mean_cadence_bounds=None, state: str =
             gs.append(mean)
             row = np.zeros((1, nglob))
             row[0, off + i_w + p0.nx * np.arange(N)] = float(f.x_scale[i_w]) / N
-            jacs.append(ca.DM(ca.sparsify(ca.DM(row))))
+            jacs.append(ca.sparsify(ca.DM(row)))
             lbg.append(np.array([float(mean_cadence_bounds[0])]))
             ubg.append(np.array([float(mean_cadence_bounds[1])]))
         ws += [Xk, Zk]
