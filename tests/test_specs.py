@@ -409,9 +409,14 @@ def test_identify_rerun_reproduces(tmp_path):
     data, a, b = tmp_path / "data", tmp_path / "a", tmp_path / "b"
     assert main(["data", "synth", "--subjects", "1", "--seed", "3", "--out", str(data)]) == 0
     assert main(["identify", str(data), "--out", str(a), "--workers", "0", "--no-plot",
-                 "--no-delay", "--no-drift", "--no-progress"]) == 0
+                 "--no-delay", "--no-drift", "--no-progress", "--hessian", "gauss-newton",
+                 "--codegen", "off"]) == 0
     job = read_spec(a / "spec.json")
     assert isinstance(job, IdentificationJob) and job.delay is False and job.plot is False
+    # solver options are fields of the job, and reach the fit (its provenance records them)
+    assert (job.hessian, job.codegen) == ("gauss-newton", "off")
+    opts = json.loads((a / "S001" / "params.json").read_text())["provenance"]["options"]
+    assert (opts["hessian"], opts["codegen"]) == ("gauss-newton", "off")
     assert from_json(to_json(job)) == job
     assert main(["run", str(a / "spec.json"), "--out", str(b), "--workers", "0",
                  "--no-progress"]) == 0

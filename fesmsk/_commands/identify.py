@@ -47,6 +47,13 @@ def register(subparsers) -> None:
                    help="do not identify a force drift over the session")
     p.add_argument("--no-outlier-rejection", action="store_true",
                    help="fit every sample (default: drop samples beyond 5 robust sigma)")
+    p.add_argument("--codegen", choices=("off", "on", "cached", "auto"), default=None,
+                   help="the fit's step functions as compiled C, cached on disk (default auto: "
+                        "FESMSK_CODEGEN if set, else on when a C compiler is found; the first "
+                        "run on a machine pays a ~6 s compile)")
+    p.add_argument("--hessian", choices=("auto", "gauss-newton", "exact"), default=None,
+                   help="IPOPT's Hessian (default auto: Gauss-Newton, the exact one when it "
+                        "does not converge)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=_run)
 
@@ -58,7 +65,9 @@ def _run(args) -> int:
                             frequency_series=not args.no_frequency_series,
                             delay=not args.no_delay, drift=not args.no_drift,
                             reject_outliers=not args.no_outlier_rejection,
-                            plot=not args.no_plot)
+                            plot=not args.no_plot,
+                            **{k: getattr(args, k) for k in ("codegen", "hessian")
+                               if getattr(args, k) is not None})
     rows = job.run(args.out, progress=not args.no_progress, workers=args.workers,
                    scheduler=args.scheduler, tls=tls_of(args), force=args.force)
     return report_identification(rows, args.out)

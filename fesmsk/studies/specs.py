@@ -810,15 +810,26 @@ class IdentificationJob:
     drift: bool = True
     reject_outliers: bool = True
     plot: bool = True
+    #: the fit's step functions as compiled C, cached on disk (:mod:`fesmsk.codegen`; ``auto``:
+    #: ``FESMSK_CODEGEN`` if set, else compiled when a C compiler is found) — speed only
+    codegen: Literal["off", "on", "cached", "auto"] = "auto"
+    #: IPOPT's Hessian in every fit: ``auto`` = Gauss–Newton, the exact one when GN does not
+    #: converge (:data:`~fesmsk.ocp.identification.steps.GAUSS_NEWTON_MAX_ITER`)
+    hessian: Literal["auto", "gauss-newton", "exact"] = "auto"
 
     def __post_init__(self):
         if not self.data:
             raise InputError("data", self.data, "at least one data folder")
 
     def config(self) -> dict:
-        """Keyword overrides of :class:`~fesmsk.ocp.identification.steps.IdentificationConfig`."""
-        return {k: False for k in ("frequency_series", "delay", "drift", "reject_outliers")
-                if not getattr(self, k)}
+        """Keyword overrides of :class:`~fesmsk.ocp.identification.steps.IdentificationConfig`
+        (only the options that differ from its defaults, so a default job's provenance key
+        is the same as before these fields existed)."""
+        from fesmsk.ocp.identification.steps import IdentificationConfig  # noqa: PLC0415
+        base = IdentificationConfig()
+        return {k: getattr(self, k) for k in ("frequency_series", "delay", "drift",
+                                              "reject_outliers", "codegen", "hessian")
+                if getattr(self, k) != getattr(base, k)}
 
     def run(self, out, progress: bool = False, workers: int | None = None,
             scheduler: str | None = None, tls: dict | None = None, force: bool = False):
