@@ -32,6 +32,34 @@ def test_real_result_accepted(identified):
     assert load_identification(identified[1])["subject_id"] == "S001"
 
 
+def test_typed_view_is_the_document(identified):
+    """IdentifiedSubject.muscles is params.json read once: every field equals the raw JSON
+    value (read here with the json module, not the reader), and the plant's drives built from
+    the typed subject, from its path and from the loaded document are the same."""
+    import json
+    import math
+
+    from fesmsk.plants.identified import IdentifiedSubject, identified_muscles
+    raw = json.loads(identified[1].read_text())
+    ident = IdentifiedSubject.from_file(identified[1])
+    for g, m in ident.muscles.items():
+        rec = raw["muscles"][g]
+        par, fixed = rec["parameters"], rec["fixed"]
+        assert (m.tau1_s, m.tau2_s, m.km) == tuple(par[k]["estimate"]
+                                                  for k in ("tau1_s", "tau2_s", "km"))
+        assert m.delay_s == par.get("delay_s", {}).get("estimate", 0.0)
+        assert m.a_theta_poly_N_per_s == tuple(rec["a_theta"]["poly_N_per_s"])
+        assert (m.pd0_s, m.pdt_s, m.tauc_s, m.r0, m.knee_moment_arm_m) == tuple(
+            fixed[k] for k in ("pd0_s", "pdt_s", "tauc_s", "r0", "knee_moment_arm_m"))
+        om = rec.get("anderson", {}).get("omega1_rad_per_s", {}).get("estimate", math.nan)
+        assert m.omega1_rad_per_s == om or (math.isnan(om) and math.isnan(m.omega1_rad_per_s))
+        assert m.ci95["km"] == tuple(par["km"]["ci95"])
+    a = identified_muscles(ident)
+    assert a == identified_muscles(str(identified[1])) == identified_muscles(
+        load_identification(identified[1]))
+    assert [d.name for d in a] == [f"{g}_{s}" for g in raw["muscles"] for s in ("r", "l")]
+
+
 def _q(d):
     return d["muscles"]["quadriceps"]
 

@@ -70,48 +70,46 @@ def nominal_rowing_spec(table, geometry, muscles=RAMOS2017_ROWING_MUSCLES, ding=
 
 def identified_rowing_spec(params, table, geometry, sides=("r", "l"),
                            torque_velocity: bool = True, **spec_kwargs) -> RowingPlantSpec:
-    """Knee-torque rowing spec of an identification result (a params.json path or its loaded
-    dict): the identified quadriceps/hamstrings torque map of each leg (the left leg takes the
+    """Knee-torque rowing spec of an identification result (an IdentifiedSubject, a params.json
+    path or its loaded dict): the identified quadriceps/hamstrings torque map of each leg (the left leg takes the
     identified leg's parameters) on the rowing ergometer ``geometry`` of the subject's segment
     ``table`` (:func:`fesmsk.studies.rowing.rowing_plant` builds both from the identified
     subject). Ramos's F_max scaling does not apply: the identified strength is the subject's."""
-    from fesmsk.plants.identified import identified_muscles, load_identification  # noqa: PLC0415
+    from fesmsk.plants.identified import as_identified, identified_muscles  # noqa: PLC0415
 
-    data = load_identification(params) if not isinstance(params, dict) else params
-    drives = identified_muscles(data, sides, torque_velocity)
+    ident = as_identified(params)
+    drives = identified_muscles(ident, sides, torque_velocity)
     spec_kwargs.pop("muscle_scale", None)
     return RowingPlantSpec(table, geometry, drives, actuation="knee_torque",
-                           name=f"identified_rowing_{data.get('subject_id', 'subject')}",
-                           source=f"identified: {data.get('_path', 'params.json')}",
-                           **spec_kwargs)
+                           name=f"identified_rowing_{ident.subject_id or 'subject'}",
+                           source=f"identified: {ident.where}", **spec_kwargs)
 
 
 def identified_cycling_spec(params, table=None, geometry=None, sides=("r", "l"),
                             torque_velocity: bool = True, **spec_kwargs) -> CyclingPlantSpec:
-    """Knee-torque spec of an identification result (a params.json path or its loaded dict).
+    """Knee-torque spec of an identification result (an IdentifiedSubject, a params.json path or its
+    loaded dict).
 
     ``table`` default: the identified subject's (height, mass, sex, measured segment lengths);
     ``geometry`` default: the identification's locked-crank ergometer (add load/flywheel with
     ``dataclasses.replace`` or pass a seat)."""
     from fesmsk.anthropometry import segment_table  # noqa: PLC0415
     from fesmsk.errors import InputError  # noqa: PLC0415
-    from fesmsk.plants.identified import (identified_muscles, identified_subject,  # noqa: PLC0415
-                                          load_identification)
+    from fesmsk.plants.identified import as_identified, identified_muscles  # noqa: PLC0415
 
-    data = load_identification(params) if not isinstance(params, dict) else params
+    ident = as_identified(params)
     if table is None or geometry is None:
-        subject, g_id = identified_subject(data)
+        subject, g_id = ident.body()
         table = segment_table(subject) if table is None else table
         if geometry is None:
             if g_id is None:
                 raise InputError("geometry", None, "the identification records no ergometer; "
                                  "give a seat")
             geometry = g_id
-    drives = identified_muscles(data, sides, torque_velocity)
+    drives = identified_muscles(ident, sides, torque_velocity)
     return CyclingPlantSpec(table, geometry, drives, actuation="knee_torque",
-                            name=f"identified_{data.get('subject_id', 'subject')}",
-                            source=f"identified: {data.get('_path', 'params.json')}",
-                            **spec_kwargs)
+                            name=f"identified_{ident.subject_id or 'subject'}",
+                            source=f"identified: {ident.where}", **spec_kwargs)
 
 
 def torque_crank_plant(*args, **kwargs) -> Plant:

@@ -17,14 +17,18 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 from fesmsk.errors import InputError
 from fesmsk.muscles.activation.ding2007 import Ding2007Params
 from fesmsk.plants.spec import MuscleDrive
 
-__all__ = ["load_identification", "check_identification", "identified_muscles", "identified_subject", "GROUP_CHANNELS"]
+__all__ = ["load_identification", "check_identification", "IdentifiedMuscle",
+           "IdentifiedAnderson", "anderson_blocks",
+           "IdentifiedSubject", "as_identified", "identified_muscles", "identified_subject",
+           "GROUP_CHANNELS"]
 
 RESULT_FORMAT = "fesmsk-identification"
 #: identified muscle group -> stimulation channel
@@ -208,49 +212,214 @@ def _num(rec, *keys, where):
     return x
 
 
-def identified_muscles(data: Mapping, sides=("r", "l"), torque_velocity: bool = True) -> tuple:
-    """One :class:`MuscleDrive` per identified group and side (knee-torque actuation)."""
-    where = data.get("_path", "params.json")
+@dataclass(frozen=True)
+class IdentifiedMuscle:
+    """The identified parameters of one muscle group, typed (a view of params.json, built only
+    by :attr:`IdentifiedSubject.muscles` after the document's checks): Ding 2007 τ1, τ2, K_m
+    (step 1), the electromechanical delay and the session drift (0 when not identified), a(θ)
+    as the step-2 polynomial of knee flexion in rad (ascending powers, N/s) fitted on
+    ``a_theta_knee_deg``, its estimates there, the fixed p_d0, p_dt, τc, R0 and torque-map
+    knee moment arm, Anderson 2007 ω1, ω2 (NaN when no isokinetic trials were given), and the
+    95 % intervals of τ1, τ2, K_m (those written)."""
+
+    group: str
+    channel: str
+    tau1_s: float
+    tau2_s: float
+    km: float
+    delay_s: float
+    drift_per_s: float
+    a_theta_poly_N_per_s: tuple[float, ...]
+    a_theta_knee_deg: tuple[float, ...]
+    a_theta_estimate_N_per_s: tuple[float, ...]
+    knee_moment_arm_m: float
+    pd0_s: float
+    pdt_s: float
+    tauc_s: float
+    r0: float
+    omega1_rad_per_s: float
+    omega2_rad_per_s: float
+    ci95: dict[str, tuple[float, float]]
+
+    @property
+    def knee_range_deg(self) -> tuple[float, float]:
+        return (min(self.a_theta_knee_deg), max(self.a_theta_knee_deg))
+
+    def ding(self, source: str = "") -> Ding2007Params:
+        """The Ding 2007 parameters of this group with a(θ) (the force scale A is a(θ) at
+        knee flexion 0, clipped at 1 N/s: the plant evaluates the polynomial itself)."""
+        lo, hi = self.knee_range_deg
+        return Ding2007Params(
+            a_scale_N_per_s=max(self.a_theta_poly_N_per_s[0], 1.0), pd0_s=self.pd0_s,
+            pdt_s=self.pdt_s, tau1_s=self.tau1_s, tau2_s=self.tau2_s, km=self.km,
+            tauc_s=self.tauc_s, r0=self.r0, r0_tracks_km=False,
+            a_theta_poly=self.a_theta_poly_N_per_s,
+            a_theta_range_rad=(math.radians(lo), math.radians(hi)), source=source)
+
+
+@dataclass(frozen=True)
+class IdentifiedAnderson:
+    """The Anderson 2007 isometric torque generator identified for one group (the
+    ``anderson`` block of params.json): T_MAX (N·m), θ0 and Δθ (rad) of A_TA (Jafari eq. 1);
+    ω1, ω2 only with isokinetic trials (NaN otherwise)."""
+
+    group: str
+    t_max_nm: float
+    theta0_rad: float
+    delta_theta_rad: float
+    omega1_rad_per_s: float = math.nan
+    omega2_rad_per_s: float = math.nan
+
+
+def anderson_blocks(data: Mapping, where: str = "params.json") -> dict[str, IdentifiedAnderson]:
+    """{group: :class:`IdentifiedAnderson`} of the groups of a checked identification
+    document that carry an Anderson block (the seat study reads these alone, so a result
+    without Ding blocks is allowed here: ``check_identification(require_ding=False)``)."""
+    out = {}
+    for group, rec in (data.get("muscles") or {}).items():
+        a = rec.get("anderson") if isinstance(rec, Mapping) else None
+        if a is None:
+            continue
+        w = f"{where}:muscles.{group}.anderson"
+        if not isinstance(a, Mapping):
+            raise InputError(w, a, "must be an object")
+        om = [_num(a, n, "estimate", where=w) if n in a else math.nan
+              for n in ("omega1_rad_per_s", "omega2_rad_per_s")]
+        if any(math.isnan(x) for x in om):
+            om = [math.nan, math.nan]
+        out[str(group)] = IdentifiedAnderson(
+            str(group), _num(a, "T_MAX_Nm", "estimate", where=w),
+            math.radians(_num(a, "theta0_deg", "estimate", where=w)),
+            math.radians(_num(a, "delta_theta_deg", "estimate", where=w)), *om)
+    return out
+
+
+def _muscle_view(group: str, rec: Mapping, where: str) -> IdentifiedMuscle:
+    w = f"{where}:muscles.{group}"
+    par = rec.get("parameters") or {}
+    fixed = rec.get("fixed", {})
+    at = rec.get("a_theta") or {}
+    poly = tuple(float(c) for c in at.get("poly_N_per_s", ()))
+    knee_deg = tuple(float(k) for k in at.get("knee_deg", ()))
+    if len(poly) < 1 or len(knee_deg) < 2:
+        raise InputError(f"{w}.a_theta", rec.get("a_theta"), "needs poly_N_per_s and the "
+                         "knee_deg it was fitted on")
+
+    def est(name):      # delay and drift: 0 when not identified
+        v = par.get(name)
+        return _num(par, name, "estimate", where=w) if isinstance(v, Mapping) \
+            and "estimate" in v else 0.0
+
+    anderson = rec.get("anderson") or {}
+    om = [_num(anderson, n, "estimate", where=f"{w}.anderson") if n in anderson else math.nan
+          for n in ("omega1_rad_per_s", "omega2_rad_per_s")]
+    if any(math.isnan(x) for x in om):      # both or neither (isokinetic trials)
+        om = [math.nan, math.nan]
+    ci = {n: tuple(map(float, par[n]["ci95"])) for n in ("tau1_s", "tau2_s", "km")
+          if isinstance(par.get(n), Mapping) and "ci95" in par[n]}
+    return IdentifiedMuscle(
+        group=str(group), channel=GROUP_CHANNELS[str(group).lower()],
+        tau1_s=_num(par, "tau1_s", "estimate", where=w),
+        tau2_s=_num(par, "tau2_s", "estimate", where=w),
+        km=_num(par, "km", "estimate", where=w), delay_s=est("delay_s"),
+        drift_per_s=est("drift_per_s"), a_theta_poly_N_per_s=poly, a_theta_knee_deg=knee_deg,
+        a_theta_estimate_N_per_s=tuple(map(float, at.get("estimate_N_per_s", ()))),
+        knee_moment_arm_m=_num(fixed, "knee_moment_arm_m", where=w),
+        pd0_s=_num(fixed, "pd0_s", where=w), pdt_s=_num(fixed, "pdt_s", where=w),
+        tauc_s=_num(fixed, "tauc_s", where=w), r0=_num(fixed, "r0", where=w),
+        omega1_rad_per_s=om[0], omega2_rad_per_s=om[1], ci95=ci)
+
+
+@dataclass(frozen=True)
+class IdentifiedSubject:
+    """An identification result (``params.json`` of ``fesmsk identify``), typed and checked.
+
+    ``document`` is the file's JSON content (format ``fesmsk-identification``, versions
+    :data:`SUPPORTED_VERSIONS`); it is checked on construction by
+    :func:`check_identification` and written back unchanged by the spec codec (so a spec
+    embedding a subject reruns without the file). ``source`` is the path it was read from
+    (information only). Plants, the seat study and the CLI read a result through this
+    class: :attr:`muscles` (the per-group :class:`IdentifiedMuscle`), :meth:`body` (the
+    person and the identification's locked-crank ergometer)."""
+
+    document: dict[str, Any]
+    source: str = ""
+
+    def __post_init__(self):
+        check_identification(self.document, self.source or "params.json")
+
+    @classmethod
+    def from_file(cls, path) -> "IdentifiedSubject":
+        doc = dict(load_identification(path))
+        doc.pop("_path", None)
+        return cls(document=doc, source=str(path))
+
+    def as_mapping(self) -> dict:
+        """The document with ``_path`` (the form :func:`load_identification` returns)."""
+        return {**self.document, "_path": self.source}
+
+    @property
+    def where(self) -> str:
+        return self.source or "params.json"
+
+    @property
+    def subject_id(self) -> str:
+        return str(self.document.get("subject_id", ""))
+
+    @property
+    def quality(self) -> str:
+        return str((self.document.get("quality") or {}).get("status", "unchecked"))
+
+    @property
+    def muscles(self) -> dict[str, IdentifiedMuscle]:
+        """{group: :class:`IdentifiedMuscle`}, in the document's order."""
+        return {str(g): _muscle_view(g, rec, self.where)
+                for g, rec in self.document["muscles"].items()}
+
+    @property
+    def anderson(self) -> dict[str, IdentifiedAnderson]:
+        """{group: :class:`IdentifiedAnderson`} of the groups with an Anderson fit."""
+        return anderson_blocks(self.document, self.where)
+
+    def body(self):
+        """(Subject, identification CycleGeometry or None): :func:`identified_subject`."""
+        return identified_subject(self)
+
+
+def as_identified(params) -> IdentifiedSubject:
+    """An :class:`IdentifiedSubject` from itself, a params.json path, or a loaded document
+    (the mapping :func:`load_identification` returns, ``_path`` naming its file)."""
+    if isinstance(params, IdentifiedSubject):
+        return params
+    if isinstance(params, Mapping):
+        doc = dict(params)
+        src = str(doc.pop("_path", ""))
+        return IdentifiedSubject(document=doc, source=src)
+    return IdentifiedSubject.from_file(params)
+
+
+def identified_muscles(params, sides=("r", "l"), torque_velocity: bool = True) -> tuple:
+    """One :class:`MuscleDrive` per identified group and side (knee-torque actuation) of an
+    identification result (:func:`as_identified`: the typed subject, a path or a document)."""
+    ident = as_identified(params)
     out = []
-    for group, rec in data["muscles"].items():
-        channel = GROUP_CHANNELS.get(str(group).lower())
-        if channel is None:
-            raise InputError(f"{where}:muscles", group,
-                             f"unknown muscle group; known: {', '.join(GROUP_CHANNELS)}")
-        w = f"{where}:muscles.{group}"
-        fixed = rec.get("fixed", {})
-        poly = tuple(float(c) for c in rec.get("a_theta", {}).get("poly_N_per_s", ()))
-        knee_deg = [float(k) for k in rec.get("a_theta", {}).get("knee_deg", ())]
-        if len(poly) < 1 or len(knee_deg) < 2:
-            raise InputError(f"{w}.a_theta", rec.get("a_theta"), "needs poly_N_per_s and the "
-                             "knee_deg it was fitted on")
-        ding = Ding2007Params(
-            a_scale_N_per_s=max(poly[0], 1.0), pd0_s=_num(fixed, "pd0_s", where=w),
-            pdt_s=_num(fixed, "pdt_s", where=w),
-            tau1_s=_num(rec, "parameters", "tau1_s", "estimate", where=w),
-            tau2_s=_num(rec, "parameters", "tau2_s", "estimate", where=w),
-            km=_num(rec, "parameters", "km", "estimate", where=w),
-            tauc_s=_num(fixed, "tauc_s", where=w), r0=_num(fixed, "r0", where=w),
-            r0_tracks_km=False, a_theta_poly=poly,
-            a_theta_range_rad=(math.radians(min(knee_deg)), math.radians(max(knee_deg))),
-            source=f"identified: {where} ({data.get('subject_id', '?')} {group})")
-        arm = _num(fixed, "knee_moment_arm_m", where=w)
-        sign = _KNEE_SIGN.get(channel)
+    for group, m in ident.muscles.items():
+        sign = _KNEE_SIGN.get(m.channel)
         if sign is None:
-            raise InputError(w, group, "has no knee action in the identification torque map")
-        om1 = om2 = math.nan
-        anderson = rec.get("anderson") or {}
-        if torque_velocity and "omega1_rad_per_s" in anderson and "omega2_rad_per_s" in anderson:
-            om1 = _num(anderson, "omega1_rad_per_s", "estimate", where=w)
-            om2 = _num(anderson, "omega2_rad_per_s", "estimate", where=w)
+            raise InputError(f"{ident.where}:muscles.{group}", group,
+                             "has no knee action in the identification torque map")
+        ding = m.ding(source=f"identified: {ident.where} ({ident.subject_id or '?'} {group})")
+        om1, om2 = (m.omega1_rad_per_s, m.omega2_rad_per_s) if torque_velocity \
+            else (math.nan, math.nan)
         for side in sides:
-            out.append(MuscleDrive(f"{group}_{side}", channel, ding, sign, arm, om1, om2,
-                                   source=ding.source))
+            out.append(MuscleDrive(f"{group}_{side}", m.channel, ding, sign,
+                                   m.knee_moment_arm_m, om1, om2, source=ding.source))
     return tuple(out)
 
 
-def identified_subject(data: Mapping):
-    """(Subject, identification CycleGeometry or None) of an identification result.
+def identified_subject(params):
+    """(Subject, identification CycleGeometry or None) of an identification result
+    (:func:`as_identified`: the typed subject, a path or a document).
 
     Read from params.json's ``subject`` block; older results without it fall back to the
     ``subject.json`` of the identified data folder (``source``) when that still exists.
@@ -258,7 +427,8 @@ def identified_subject(data: Mapping):
     from fesmsk.anthropometry import Subject  # noqa: PLC0415
     from fesmsk.ergometers.cycle import CycleGeometry  # noqa: PLC0415
 
-    where = data.get("_path", "params.json")
+    ident = as_identified(params)
+    data, where = ident.document, ident.where
     sub = data.get("subject") or {}
     if not sub:
         src = Path(str(data.get("source", ""))) / "subject.json"

@@ -123,90 +123,8 @@ def _opt_range(name, value, lo, hi, unit=""):
         check_range(name, value, lo, hi, unit)
 
 
-@dataclass(frozen=True)
-class IdentifiedMuscle:
-    """The identified parameters of one muscle group, typed (a view of params.json): Ding
-    2007 τ1, τ2, K_m (step 1), the electromechanical delay and the session drift (0 when not
-    identified), a(θ) as the step-2 polynomial of knee flexion in rad (ascending powers,
-    N/s) on ``knee_range_deg``, its estimates at the tested angles, the fixed torque-map moment
-    arm, and the 95 % intervals of τ1, τ2, K_m (None where not written)."""
-
-    group: str
-    channel: str
-    tau1_s: float
-    tau2_s: float
-    km: float
-    delay_s: float
-    drift_per_s: float
-    a_theta_poly_N_per_s: tuple[float, ...]
-    a_theta_knee_deg: tuple[float, ...]
-    a_theta_estimate_N_per_s: tuple[float, ...]
-    knee_moment_arm_m: float
-    ci95: dict[str, tuple[float, float]]
-
-    @property
-    def knee_range_deg(self) -> tuple[float, float]:
-        return (min(self.a_theta_knee_deg), max(self.a_theta_knee_deg))
-
-
-@dataclass(frozen=True)
-class IdentifiedSubject:
-    """An identification result (``params.json`` of ``fesmsk identify``), embedded.
-
-    ``document`` is the file's JSON content (format ``fesmsk-identification``); it is checked
-    on construction by :func:`fesmsk.plants.identified.check_identification`. ``source`` is the
-    path it was read from (information only: the spec does not read it again)."""
-
-    document: dict[str, Any]
-    source: str = ""
-
-    def __post_init__(self):
-        from fesmsk.plants.identified import check_identification  # noqa: PLC0415
-        check_identification(self.document, self.source or "params.json")
-
-    @classmethod
-    def from_file(cls, path) -> "IdentifiedSubject":
-        from fesmsk.plants.identified import load_identification  # noqa: PLC0415
-        doc = dict(load_identification(path))
-        doc.pop("_path", None)
-        return cls(document=doc, source=str(path))
-
-    def as_mapping(self) -> dict:
-        """The document in the form the plant builders read (with ``_path``)."""
-        return {**self.document, "_path": self.source}
-
-    @property
-    def subject_id(self) -> str:
-        return str(self.document.get("subject_id", ""))
-
-    @property
-    def quality(self) -> str:
-        return str((self.document.get("quality") or {}).get("status", "unchecked"))
-
-    @property
-    def muscles(self) -> dict[str, IdentifiedMuscle]:
-        """{group: :class:`IdentifiedMuscle`} (the document was checked on construction)."""
-        from fesmsk.muscles.channels import identified_channel  # noqa: PLC0415
-        out = {}
-        for g, rec in self.document["muscles"].items():
-            par = rec["parameters"]
-            at = rec["a_theta"]
-
-            def est(name):
-                v = par.get(name)
-                return float(v["estimate"]) if isinstance(v, dict) and "estimate" in v else 0.0
-
-            ci = {n: tuple(map(float, par[n]["ci95"])) for n in ("tau1_s", "tau2_s", "km")
-                  if isinstance(par.get(n), dict) and "ci95" in par[n]}
-            out[g] = IdentifiedMuscle(
-                group=g, channel=identified_channel(g) or g, tau1_s=est("tau1_s"),
-                tau2_s=est("tau2_s"), km=est("km"), delay_s=est("delay_s"),
-                drift_per_s=est("drift_per_s"),
-                a_theta_poly_N_per_s=tuple(map(float, at["poly_N_per_s"])),
-                a_theta_knee_deg=tuple(map(float, at["knee_deg"])),
-                a_theta_estimate_N_per_s=tuple(map(float, at.get("estimate_N_per_s", ()))),
-                knee_moment_arm_m=float(rec["fixed"]["knee_moment_arm_m"]), ci95=ci)
-        return out
+# the typed params.json lives with its one reader (plants/ may not import studies/)
+from fesmsk.plants.identified import IdentifiedMuscle, IdentifiedSubject  # noqa: E402,F401
 
 
 @dataclass(frozen=True)
@@ -236,15 +154,14 @@ class SubjectSpec:
                                  "subject (give the subject, or an identification result)")
 
     def resolve(self):
-        """(:class:`~fesmsk.anthropometry.Subject`, identification mapping or None)."""
+        """(:class:`~fesmsk.anthropometry.Subject`, :class:`IdentifiedSubject` or None)."""
         from fesmsk.anthropometry import Subject  # noqa: PLC0415
         if self.identified is None:
             return Subject(height_m=self.height_m, mass_kg=self.mass_kg, sex=self.sex,
                            table=self.table, segment_lengths_m=dict(self.segment_lengths_m),
                            name=self.name), None
-        from fesmsk.plants.identified import identified_subject  # noqa: PLC0415
-        ident = self.identified.as_mapping()
-        subj, _ = identified_subject(ident)
+        ident = self.identified
+        subj, _ = ident.body()
         over = {k: v for k, v in (("height_m", self.height_m), ("mass_kg", self.mass_kg),
                                   ("sex", self.sex)) if v is not None}
         if over:

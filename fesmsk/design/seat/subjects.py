@@ -243,22 +243,20 @@ def identification_subject(path: str | Path) -> dict:
 
 def _groups_from_identification(data: Mapping, where: str,
                                 defaults: tuple[AndersonGroup, ...]) -> tuple[AndersonGroup, ...]:
+    from fesmsk.plants.identified import anderson_blocks  # noqa: PLC0415 - the one reader
     by_name = {g.name: g for g in defaults}
     found = {}
-    for muscle, rec in (data.get("muscles") or {}).items():
-        group = _GROUP_ALIASES.get(str(muscle).lower())
-        if group is None or not isinstance(rec, Mapping) or "anderson" not in rec:
+    for muscle, a in anderson_blocks(data, where).items():
+        group = _GROUP_ALIASES.get(muscle.lower())
+        if group is None:
             continue
-        a = rec["anderson"]
         base = by_name.get(group)
         if base is None:
             raise InputError(f"{where}:muscles.{muscle}", "omega1/omega2",
                              "not identified (isometric data) and no default group to take "
                              "them from")
         entry = AndersonTableEntry(
-            t_max_nm=float(a["T_MAX_Nm"]["estimate"]),
-            theta0_rad=math.radians(float(a["theta0_deg"]["estimate"])),
-            delta_theta_rad=math.radians(float(a["delta_theta_deg"]["estimate"])),
+            t_max_nm=a.t_max_nm, theta0_rad=a.theta0_rad, delta_theta_rad=a.delta_theta_rad,
             omega1_rad_per_s=base.omega1_rad_per_s, omega2_rad_per_s=base.omega2_rad_per_s)
         found[group] = _group_from_entry(group, entry, None, f"{where}:muscles.{muscle}")
     if not found:
