@@ -113,8 +113,8 @@ def main(argv=None):
     plant = build()
     t_build = time.perf_counter() - t0
     ref = 35 * RPM_TO_RAD_S
-    opts = SimulationOptions(args.seconds, initial_cadence_rad_s=ref, reference_rad_s=ref)
-    simulate(plant, controller(plant), SimulationOptions(0.2, initial_cadence_rad_s=ref))  # warm
+    opts = SimulationOptions(args.seconds, initial_qdot=ref, reference_rad_s=ref)
+    simulate(plant, controller(plant), SimulationOptions(0.2, initial_qdot=ref))  # warm
     t_run, tr = _best(lambda: simulate(plant, controller(plant), opts), repeats=2)
     print(f"BENCHMARK simulation plant compile_s={t_build:.2f}")
     print(f"BENCHMARK simulation run simulated_s={args.seconds:g} wall_s={t_run:.2f} "

@@ -130,7 +130,7 @@ def test_rst_designed_on_the_plant_tracks_a_step():
     assert info["structure"][2] >= 1 and info["validation_error_rad_s"] < 0.2
     prog = closed_loop(plant, law, rothe_windows(plant), 45 * RPM_TO_RAD_S,
                        sensor=RotheEncoder(rothe_zero_of(plant)))
-    tr = simulate(plant, prog, SimulationOptions(15.0, initial_cadence_rad_s=35 * RPM_TO_RAD_S,
+    tr = simulate(plant, prog, SimulationOptions(15.0, initial_qdot=35 * RPM_TO_RAD_S,
                                                  output_dt_s=0.01))
     late = tr.cadence_rpm[tr.t_s >= 12.0]
     assert abs(late.mean() - 45.0) < 1.0
@@ -162,7 +162,7 @@ def test_clutched_flywheel_loop_engages_by_the_sugeno_rule():
     plant = abdulla_plant(s, 3.5)
     prog = abdulla_program(plant, dict(ABDULLA2021_K), s)
     tr = simulate(plant, prog, SimulationOptions(3.0, frequency_hz=33.0,
-                                                 initial_cadence_rad_s=3.665, output_dt_s=0.01))
+                                                 initial_qdot=3.665, output_dt_s=0.01))
     wf = tr.states["flywheel_dot"]
     tc = np.asarray(tr.outputs["tau_clutch_Nm"])
     early = tr.t_s < ABDULLA2021_K["K11"] - 0.02

@@ -98,8 +98,8 @@ def test_prediction_model_matches_the_simulator(ramos):
     widths = rng.uniform(150e-6, 450e-6, (N, len(plant.muscles)))
     x0 = plant.initial_state(0.3, 4.0)
     tr = simulate(plant, PulseReplay(np.arange(N) * H, widths),
-                  SimulationOptions(duration_s=N * H, initial_crank_rad=0.3,
-                                    initial_cadence_rad_s=4.0, output_dt_s=H))
+                  SimulationOptions(duration_s=N * H, initial_q=0.3,
+                                    initial_qdot=4.0, output_dt_s=H))
     xs = x0 / sc
     rho = plant.controls_of_widths(widths)
     for k in range(N):
@@ -168,7 +168,7 @@ def test_observer_converges_from_a_wrong_initial_state(ramos):
     rng = np.random.default_rng(5)
     widths = rng.uniform(130e-6, 400e-6, (n, len(plant.muscles)))
     tr = simulate(plant, PulseReplay(np.arange(n) * H, widths),
-                  SimulationOptions(duration_s=(n - 1) * H, initial_cadence_rad_s=4.0,
+                  SimulationOptions(duration_s=(n - 1) * H, initial_qdot=4.0,
                                     output_dt_s=H))
     forces = [plant.state_index(f"F_{mu}") for mu in plant.muscles]
     ekf = CrankEKF(m, plant.state_index("crank"), plant.state_index("crank_dot"), forces,

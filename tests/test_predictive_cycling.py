@@ -124,7 +124,7 @@ def test_event_simulator_replays_the_optimum(plant, collocation):
     out = _replay(plant, f, sol)
     widths = plant.widths_of_controls(sol.U)
     tr = simulate(plant, PulseReplay(sol.t_s[:-1], widths),
-                  SimulationOptions(duration_s=f.duration_s, initial_cadence_rad_s=4.4,
+                  SimulationOptions(duration_s=f.duration_s, initial_qdot=4.4,
                                     max_step_s=1e-4, output_dt_s=f.interval_s))
     np.testing.assert_allclose(tr.crank_velocity_rad_s, out[:, 1], atol=1e-5)
 

@@ -301,7 +301,7 @@ def test_fatigue_state_follows_the_analytic_solution_of_eq_4_2(plant):
     widths = np.tile(fp.widths_of_controls(rho[None, :]), (times.size, 1))
     prog = PulseInputReplay(times, widths, np.zeros((times.size, 1)), ts_s=0.02)
     traj = simulate(fp, prog, SimulationOptions(duration_s=2.0, frequency_hz=50.0,
-                                                initial_crank_rad=None, output_dt_s=0.01))
+                                                initial_q=None, output_dt_s=0.01))
     A = np.array(fp.input(fp.rest_state, np.r_[rho, 0.0])).ravel()[:nm]
     u = A / fp.input_scale[:nm]
     t = traj.t_s

@@ -80,7 +80,7 @@ def _controller(plant, schedule, mode="pi", open_loop_intensity=0.6,
 @pytest.fixture(scope="module")
 def closed_run(plant, schedule):
     return simulate(plant, _controller(plant, schedule),
-                    SimulationOptions(3.0, initial_cadence_rad_s=30 * RPM_TO_RAD_S,
+                    SimulationOptions(3.0, initial_qdot=30 * RPM_TO_RAD_S,
                                       reference_rad_s=35 * RPM_TO_RAD_S))
 
 
@@ -104,7 +104,7 @@ def _energy(plant, phi, omega):
 def test_passive_linkage_conserves_energy(plant):
     free = compile_plant(dataclasses.replace(plant.spec, geometry=dataclasses.replace(
         plant.spec.geometry, load=CrankLoad(0.0, 0.0), vehicle=None)))
-    tr = simulate(free, _Silent(), SimulationOptions(2.0, initial_cadence_rad_s=2 * math.pi,
+    tr = simulate(free, _Silent(), SimulationOptions(2.0, initial_qdot=2 * math.pi,
                                                      output_dt_s=0.01))
     E = _energy(free, tr.crank_rad, tr.crank_velocity_rad_s)
     ke0 = E[0] - _energy(free, [tr.crank_rad[0]], [0.0])[0]
@@ -116,7 +116,7 @@ def test_work_energy_balance_with_muscles_and_load(plant, schedule):
     # no Coulomb part: the load's work is exactly −viscous_work_J (a plant state)
     p = compile_plant(dataclasses.replace(plant.spec, geometry=dataclasses.replace(
         plant.spec.geometry, load=CrankLoad(0.0, 1.0378))))
-    tr = simulate(p, _controller(p, schedule), SimulationOptions(2.0, initial_cadence_rad_s=3.0))
+    tr = simulate(p, _controller(p, schedule), SimulationOptions(2.0, initial_qdot=3.0))
     E = _energy(p, tr.crank_rad[::10], tr.crank_velocity_rad_s[::10])
     W = (tr.states["work_J"] - tr.states["viscous_work_J"])[::10]
     assert np.max(np.abs(tr.states["work_J"])) > 10.0      # muscles did real work
@@ -132,7 +132,7 @@ def test_step_size_convergence(plant, schedule):
     runs = {}
     for h in (2e-3, 5e-4, 1.25e-4):
         tr = simulate(plant, _controller(plant, schedule, mode="open", open_loop_intensity=0.8),
-                      SimulationOptions(0.5, initial_cadence_rad_s=30 * RPM_TO_RAD_S,
+                      SimulationOptions(0.5, initial_qdot=30 * RPM_TO_RAD_S,
                                         max_step_s=h, output_dt_s=0.01))
         runs[h] = np.array([tr.crank_rad, tr.crank_velocity_rad_s])
     err = {h: np.abs(runs[h] - runs[1.25e-4]).max(axis=1) for h in (2e-3, 5e-4)}
@@ -154,7 +154,7 @@ def test_ding_force_matches_activation_module(plant, closed_run):
 def test_pulses_follow_windows_and_braking(plant, schedule):
     # start above the reference so that the PI output turns negative (braking) and back
     tr = simulate(plant, _controller(plant, schedule),
-                  SimulationOptions(2.0, initial_cadence_rad_s=45 * RPM_TO_RAD_S))
+                  SimulationOptions(2.0, initial_qdot=45 * RPM_TO_RAD_S))
     p = tr.pulses
     d = schedule.delay_s
     assert np.any(p.intensity > 0) and np.any(p.intensity < 0)   # drive and braking occur
@@ -203,7 +203,7 @@ def test_closed_loop_cadence_rises_toward_reference(closed_run):
 def _open(plant, schedule, intensity, T=2.0):
     return simulate(plant, _controller(plant, schedule, mode="open",
                                        open_loop_intensity=intensity),
-                    SimulationOptions(T, initial_cadence_rad_s=30 * RPM_TO_RAD_S,
+                    SimulationOptions(T, initial_qdot=30 * RPM_TO_RAD_S,
                                       metric_windows_s=((1.0, T),), output_dt_s=0.01))
 
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from fesmsk.control.rowing_stroke import CATCH, DRIVE, HANDLE_PULL, RECOVERY
+from fesmsk.control.rowing_stroke import CATCH, DRIVE, HANDLE_PULL
 from fesmsk.errors import check_range
 
 __all__ = ["RowingMeasurement", "ConstantRowingLaw", "PDRowingLaw", "SeatTrackingLaw"]

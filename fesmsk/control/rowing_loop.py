@@ -80,7 +80,7 @@ class RowingClosedLoop(StimulationController):
     def channel_muscles(self) -> dict:
         return {ch: [self.muscles[i] for i in idx] for ch, idx in self.index.items()}
 
-    def reset(self, crank_rad=0.0, crank_velocity_rad_s=0.0):
+    def reset(self, q=0.0, qdot=0.0):
         self.fsm.reset()
         self.law.reset()
         self._x = None
@@ -92,10 +92,10 @@ class RowingClosedLoop(StimulationController):
     def observe(self, t_s, x) -> None:
         self._x = np.asarray(x, float)
 
-    def sample(self, t_s, crank_rad, crank_velocity_rad_s, flywheel_rad_s=math.nan):
+    def sample(self, t_s, q, qdot, flywheel_rad_s=math.nan):
         x = self._x
-        seat = float(x[self._i["seat"]]) if x is not None else float(crank_rad)
-        v = float(x[self._i["seat_dot"]]) if x is not None else float(crank_velocity_rad_s)
+        seat = float(x[self._i["seat"]]) if x is not None else float(q)
+        v = float(x[self._i["seat_dot"]]) if x is not None else float(qdot)
         handle = float(x[self._i["handle"]]) if x is not None else 0.0
         state = self.fsm.update(t_s, seat, handle)
         th = float(stroke_angle_rad(seat, v, self.th.catch_m, self.th.handle_pull_m))
@@ -109,7 +109,7 @@ class RowingClosedLoop(StimulationController):
         self.log.append((float(t_s), STATES.index(state), th, self.u["quadriceps"],
                          self.u["hamstrings"], self.arm_force_N))
 
-    def pulse(self, t_s, crank_rad, crank_velocity_rad_s) -> np.ndarray:
+    def pulse(self, t_s, q, qdot) -> np.ndarray:
         chans = {c: self.u[c.rsplit("_", 1)[0]] for c in self.index}
         return self.stimulator.muscle_widths_s(chans, self.index, len(self.muscles))
 

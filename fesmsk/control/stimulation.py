@@ -1,8 +1,10 @@
-"""Stimulation programs on a plant: true crank state in, one pulse width per muscle out.
+"""Stimulation programs on a plant: the true mechanism state in, one pulse width per muscle out.
 
-This is the interface the simulator (:func:`fesmsk.sim.simulate`) drives. It is sampled every
-``ts_s`` (:meth:`StimulationController.sample`, with the *true* crank angle and velocity: a
-program measures them through its own sensor) and asked at every stimulator pulse instant
+This is the interface the simulator (:func:`fesmsk.sim.simulate`) drives, for every ergometer:
+``q`` and ``qdot`` are the plant's coordinate and its velocity (``Plant.coordinate``: the
+crank angle in rad on a cycle, the seat position in m on a rowing machine). It is sampled every
+``ts_s`` (:meth:`StimulationController.sample`, with the *true* q and q̇: a program
+measures them through its own sensor) and asked at every stimulator pulse instant
 which muscles receive a pulse and how wide (:meth:`StimulationController.pulse`: one width per
 plant muscle, seconds, 0 = no pulse). Implementations:
 
@@ -35,17 +37,17 @@ class StimulationController:
     intensity: float = 0.0
     measured_velocity_rad_s: float = math.nan
 
-    def reset(self, crank_rad: float = 0.0, crank_velocity_rad_s: float = 0.0) -> None:
+    def reset(self, q: float = 0.0, qdot: float = 0.0) -> None:
         """Back to the initial state (called by the simulator before a run, with x(0))."""
 
     clutch: float = 0.0
 
-    def sample(self, t_s: float, crank_rad: float, crank_velocity_rad_s: float,
+    def sample(self, t_s: float, q: float, qdot: float,
                flywheel_rad_s: float = math.nan) -> None:
         """Controller update at a sample instant (zero-order hold until the next);
         ``flywheel_rad_s``: the clutched flywheel's speed (NaN without one)."""
 
-    def pulse(self, t_s: float, crank_rad: float, crank_velocity_rad_s: float) -> np.ndarray:
+    def pulse(self, t_s: float, q: float, qdot: float) -> np.ndarray:
         raise NotImplementedError
 
     def reference_at(self, t_s):
@@ -92,11 +94,11 @@ class ClosedLoop(StimulationController):
     def reference_at(self, t_s):
         return reference_value(self.reference, t_s)
 
-    def reset(self, crank_rad=0.0, crank_velocity_rad_s=0.0):
-        self.sensor.reset(crank_rad, crank_velocity_rad_s)
+    def reset(self, q=0.0, qdot=0.0):
+        self.sensor.reset(q, qdot)
         self.controller.reset()
         self.intensity = 0.0
-        self.measured_velocity_rad_s = float(crank_velocity_rad_s)
+        self.measured_velocity_rad_s = float(qdot)
         self.clutch = 0.0
         self._chans = {}
 
@@ -104,8 +106,8 @@ class ClosedLoop(StimulationController):
         return Measurement(float(t), float(angle), float(velocity), float(self.reference_at(t)),
                            float(flywheel))
 
-    def sample(self, t_s, crank_rad, crank_velocity_rad_s, flywheel_rad_s=math.nan):
-        a, w = self.sensor.sample(t_s, crank_rad, crank_velocity_rad_s)
+    def sample(self, t_s, q, qdot, flywheel_rad_s=math.nan):
+        a, w = self.sensor.sample(t_s, q, qdot)
         self.measured_velocity_rad_s = w
         m = self._measurement(t_s, a, w, flywheel_rad_s)
         self._chans = self.controller.step(m)
@@ -116,8 +118,8 @@ class ClosedLoop(StimulationController):
         elif self.controller.output.clutch is not None:
             self.clutch = float(self.controller.output.clutch)
 
-    def pulse(self, t_s, crank_rad, crank_velocity_rad_s):
-        a = self.sensor.angle(t_s, crank_rad)
+    def pulse(self, t_s, q, qdot):
+        a = self.sensor.angle(t_s, q)
         chans = self.controller.channels(self._measurement(t_s, a, self.measured_velocity_rad_s))
         return self.stimulator.muscle_widths_s({c: chans[c] for c in self.index}, self.index,
                                                len(self.muscles))
@@ -158,7 +160,7 @@ class PulseReplay(StimulationController):
             raise InputError("widths_s", "values", "must be finite and >= 0 s")
         self.ts_s = ts_s
 
-    def pulse(self, t_s, crank_rad, crank_velocity_rad_s) -> np.ndarray:
+    def pulse(self, t_s, q, qdot) -> np.ndarray:
         k = int(np.argmin(np.abs(self.times_s - t_s)))
         if abs(self.times_s[k] - t_s) > 1e-9:
             return np.zeros(self.widths_s.shape[1])
@@ -179,14 +181,14 @@ class PulseInputReplay(PulseReplay):
                              f"pulse time ({self.times_s.size})")
         self._k = 0
 
-    def reset(self, crank_rad=0.0, crank_velocity_rad_s=0.0):
-        super().reset(crank_rad, crank_velocity_rad_s)
+    def reset(self, q=0.0, qdot=0.0):
+        super().reset(q, qdot)
         self._k = 0
 
-    def pulse(self, t_s, crank_rad, crank_velocity_rad_s) -> np.ndarray:
+    def pulse(self, t_s, q, qdot) -> np.ndarray:
         k = int(np.searchsorted(self.times_s, t_s + 1e-9, side="right")) - 1
         self._k = max(k, 0)
-        return super().pulse(t_s, crank_rad, crank_velocity_rad_s)
+        return super().pulse(t_s, q, qdot)
 
     def plant_inputs(self) -> np.ndarray:
         return self.inputs[self._k]

@@ -135,7 +135,7 @@ def evaluate_design(setup: StudySetup, x) -> tuple[tuple, dict]:
         t0 = min(K["K11"], setup.duration_s - 1.0)
         tr = simulate(plant, prog, SimulationOptions(
             setup.duration_s, frequency_hz=setup.frequency_hz,
-            initial_cadence_rad_s=setup.cadence_rpm * RPM_TO_RAD_S,
+            initial_qdot=setup.cadence_rpm * RPM_TO_RAD_S,
             reference_rad_s=setup.cadence_rpm * RPM_TO_RAD_S, output_dt_s=0.01,
             metric_windows_s=((max(t0, 0.0), setup.duration_s),)))
     except FesmskError as exc:

@@ -45,7 +45,6 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
-from fesmsk.errors import InputError
 from fesmsk.muscles import curves
 from fesmsk.muscles.activation import ding2007 as d7
 from fesmsk.muscles.activation.ding2003 import DingFatigueParams

@@ -92,15 +92,15 @@ class Plant:
             if n not in self.functions:
                 raise InputError("plant functions", sorted(self.functions), f"missing '{n}'")
 
-    def initial_state(self, crank_rad: float | None = 0.0,
-                      crank_velocity_rad_s: float = 0.0) -> np.ndarray:
+    def initial_state(self, q: float | None = 0.0,
+                      qdot: float = 0.0) -> np.ndarray:
         """The resting state (no force, fresh muscles) at a value and velocity of the
         mechanism's coordinate (``coordinate``: crank angle, rad; rowing seat position, m;
         None keeps the rest state's value)."""
         x = self.rest_state.copy()
-        if crank_rad is not None:
-            x[self.state_index(self.coordinate)] = crank_rad
-        x[self.state_index(f"{self.coordinate}_dot")] = crank_velocity_rad_s
+        if q is not None:
+            x[self.state_index(self.coordinate)] = q
+        x[self.state_index(f"{self.coordinate}_dot")] = qdot
         return x
 
     # ------------------------------------------------------------------ layout

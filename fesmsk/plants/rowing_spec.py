@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 from fesmsk.ergometers.rowing_drivetrain import ArmLink, ChainFlywheel, RailStops
 from fesmsk.errors import InputError, check_range
-from fesmsk.plants.spec import DEFAULT_FES_STRENGTH, MuscleDrive, check_drive_fields
+from fesmsk.plants.spec import DEFAULT_FES_STRENGTH, check_drive_fields
 
 __all__ = ["RowingPlantSpec", "RAMOS2017_ROWING_MUSCLES", "RAMOS2017_MUSCLE_SCALE", "ROWING_PASSIVE_MODELS"]
 

@@ -39,16 +39,16 @@ def pulse_rollout(plant, controller, x0, n_pulses: int, frequency_hz: float,
     step = ca.Function("pulse_interval", [x, u, d, h],
                        [rk4_steps(lambda s, y: plant.ode(y, u, d, s), 0.0, x, h, n_substeps,
                                   grading)])
-    i_th, i_w = plant.state_index("crank"), plant.state_index("crank_dot")
+    i_q, i_qd = plant.state_index(plant.coordinate), plant.state_index(f"{plant.coordinate}_dot")
     lo, hi = width_bounds_s
     X = np.zeros((N + 1, plant.nx))
     P = np.zeros((N, plant.np_))
     X[0] = x0
-    controller.reset(float(X[0, i_th]), float(X[0, i_w]))
+    controller.reset(float(X[0, i_q]), float(X[0, i_qd]))
     for k in range(N):
         t = k * period
-        controller.sample(t, X[k, i_th], X[k, i_w])
-        P[k] = np.clip(controller.pulse(t, X[k, i_th], X[k, i_w]), lo, hi)
+        controller.sample(t, X[k, i_q], X[k, i_qd])
+        P[k] = np.clip(controller.pulse(t, X[k, i_q], X[k, i_qd]), lo, hi)
         uk = np.array(plant.input(X[k], plant.controls_of_widths(P[k]))).ravel()
         X[k + 1] = np.array(step(X[k], uk, D[k], period)).ravel()
         if not np.all(np.isfinite(X[k + 1])):

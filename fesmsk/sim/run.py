@@ -39,8 +39,10 @@ class SimulationOptions:
 
     duration_s: float
     frequency_hz: float = 35.0
-    initial_crank_rad: float | None = 0.0   # the plant's coordinate (None: its rest value)
-    initial_cadence_rad_s: float = 0.0
+    #: the plant's coordinate q at t = 0 (``plant.coordinate``: crank angle in rad, rowing
+    #: seat position in m; None: its rest value) and its velocity q̇ (rad/s or m/s)
+    initial_q: float | None = 0.0
+    initial_qdot: float = 0.0
     initial_state: tuple = ()          # a full plant state overriding the two above
     reference_rad_s: float = math.nan
     max_step_s: float = 5e-4
@@ -50,9 +52,9 @@ class SimulationOptions:
     def __post_init__(self):
         check_range("duration_s", self.duration_s, 1e-3, 3600.0, "s")
         check_range("frequency_hz", self.frequency_hz, 1.0, 100.0, "Hz")
-        check_range("initial_cadence_rad_s", self.initial_cadence_rad_s, -25.0, 25.0, "rad/s")
-        if self.initial_crank_rad is not None:
-            check_range("initial_crank_rad", self.initial_crank_rad, -1e3, 1e3, "rad")
+        check_range("initial_qdot", self.initial_qdot, -25.0, 25.0, "rad/s or m/s")
+        if self.initial_q is not None:
+            check_range("initial_q", self.initial_q, -1e3, 1e3, "rad or m")
         check_range("max_step_s", self.max_step_s, 1e-6, 5e-3, "s")
         check_range("output_dt_s", self.output_dt_s, 1e-4, 1.0, "s")
         for w in self.metric_windows_s:
@@ -93,9 +95,9 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
         if x.shape != (plant.nx,):
             raise InputError("initial_state", x.shape, f"({plant.nx},): one value per state")
     else:
-        x = plant.initial_state(o.initial_crank_rad, o.initial_cadence_rad_s)
+        x = plant.initial_state(o.initial_q, o.initial_qdot)
     coord = getattr(plant, "coordinate", "crank")      # crank angle, or rowing seat position
-    i_th, i_w = plant.state_index(coord), plant.state_index(f"{coord}_dot")
+    i_q, i_qd = plant.state_index(coord), plant.state_index(f"{coord}_dot")
     observe = getattr(controller, "observe", None)     # programs that read the whole state
     n_extra = plant.nu - nm                          # a controlled clutch's command
     i_f = plant.state_index("flywheel_dot") if "flywheel_dot" in plant.state_names else None
@@ -103,8 +105,8 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
     e, c, A = np.zeros(nm), np.zeros(nm), np.zeros(nm)
     last = np.full(nm, -np.inf)
     width_now = np.zeros(nm)
-    controller.reset(float(x[i_th]), float(x[i_w]))
-    w_meas = x[i_w]
+    controller.reset(float(x[i_q]), float(x[i_qd]))
+    w_meas = x[i_qd]
     rec = {k: [] for k in ("t", "x", "u", "d", "pw", "i", "w")}
     plog = []
     bar = None
@@ -116,13 +118,13 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
         if is_ctrl[j]:
             if observe is not None:
                 observe(t, x)
-            controller.sample(t, x[i_th], x[i_w],
+            controller.sample(t, x[i_q], x[i_qd],
                               flywheel_rad_s=math.nan if i_f is None else float(x[i_f]))
             w_meas = controller.measured_velocity_rad_s
             if not math.isfinite(w_meas):           # a program that measures nothing
-                w_meas = x[i_w]
+                w_meas = x[i_qd]
         if is_pulse[j] and nm:
-            widths = np.asarray(controller.pulse(t, x[i_th], x[i_w]), float)
+            widths = np.asarray(controller.pulse(t, x[i_q], x[i_qd]), float)
             fired = widths > 0
             if np.any(fired):
                 e = np.where(fired, plant.pulse_jump(e, t - last), e)
@@ -132,7 +134,7 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
                     rho = np.concatenate([rho, np.zeros(plant.np_ - nm)])
                 A = np.where(fired, np.array(inp(x, rho)).ravel()[:nm], A)
                 width_now = np.where(fired, widths, width_now)
-            plog.append((t, x[i_th], w_meas, controller.intensity, np.where(fired, widths, 0.0)))
+            plog.append((t, x[i_q], w_meas, controller.intensity, np.where(fired, widths, 0.0)))
         if is_out[j]:
             rec["t"].append(t)
             rec["x"].append(x.copy())

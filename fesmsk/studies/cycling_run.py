@@ -259,7 +259,7 @@ def build_cycling_run(run):
     w0 = (profile(0.0) if run.initial_cadence_rpm is None
           else run.initial_cadence_rpm * RPM_TO_RAD_S)
     opts = SimulationOptions(duration_s=duration, frequency_hz=run.controller.frequency_hz,
-                             initial_cadence_rad_s=w0, reference_rad_s=profile(0.0),
+                             initial_qdot=w0, reference_rad_s=profile(0.0),
                              max_step_s=run.max_step_s)
     return plant, subj, program, opts, dist
 

@@ -100,7 +100,7 @@ def run_rowing(plant, program, duration_s: float = RAMOS2017_DURATION_S,
     if getattr(plant, "kind", "") != "rowing":
         raise InputError("plant.kind", getattr(plant, "kind", None), "must be 'rowing'")
     opts = SimulationOptions(duration_s=duration_s, frequency_hz=program.stimulator.frequency_hz,
-                             initial_crank_rad=None, max_step_s=max_step_s,
+                             initial_q=None, max_step_s=max_step_s,
                              output_dt_s=output_dt_s,
                              initial_state=None if initial_state is None
                              else tuple(float(v) for v in initial_state))

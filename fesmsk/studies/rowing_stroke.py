@@ -189,7 +189,7 @@ def replay_stroke(plant, f, sol, strokes: int = 2, max_step_s: float = 5e-4):
     times = h * np.arange(n * N)
     prog = PulseInputReplay(times, widths, arm, ts_s=h)
     opts = SimulationOptions(duration_s=n * N * h, frequency_hz=f.meta["frequency_hz"],
-                             initial_crank_rad=None, initial_state=tuple(sol.X[0]),
+                             initial_q=None, initial_state=tuple(sol.X[0]),
                              max_step_s=max_step_s, output_dt_s=h)
     return simulate(plant, prog, opts)
 

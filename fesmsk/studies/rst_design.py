@@ -72,7 +72,7 @@ def identify_arx(plant, *, ts_s: float = 0.1, operating_point: float = 0.60,
                        sensor=RotheEncoder(rothe_zero_of(plant), ts_s=ts_s))
     # start rolling near the operating point's cadence (Rothe's start-up motor)
     tr = simulate(plant, prog, SimulationOptions(
-        (n_settle + n) * ts_s, initial_cadence_rad_s=3.5, output_dt_s=ts_s))
+        (n_settle + n) * ts_s, initial_qdot=3.5, output_dt_s=ts_s))
     y = tr.measured_velocity_rad_s[n_settle:n_settle + n]
     uu = tr.intensity[n_settle:n_settle + n]
     if y.size < n or not np.all(np.isfinite(y)) or np.min(tr.crank_velocity_rad_s) <= 0:

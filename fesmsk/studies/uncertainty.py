@@ -237,8 +237,8 @@ def replay_pattern(study, identified, times_s, widths_s, x0_crank_rad: float,
         T = float(len(times_s)) / study.frequency_hz
         tr = simulate(plant, PulseReplay(times_s, widths_s),
                       SimulationOptions(duration_s=T, frequency_hz=study.frequency_hz,
-                                        initial_crank_rad=x0_crank_rad,
-                                        initial_cadence_rad_s=x0_cadence_rad_s,
+                                        initial_q=x0_crank_rad,
+                                        initial_qdot=x0_cadence_rad_s,
                                         metric_windows_s=((0.0, T),)))
     except FesmskError as exc:
         return {"error": str(exc) or type(exc).__name__}

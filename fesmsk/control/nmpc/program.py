@@ -268,9 +268,9 @@ class NMPCProgram(StimulationController):
         return np.where(rho > 0.0, w, 1e-9)
 
     # ------------------------------------------------------------------ run
-    def reset(self, crank_rad=0.0, crank_velocity_rad_s=0.0):
-        self.sensor.reset(crank_rad, crank_velocity_rad_s)
-        x0 = self.model_plant.initial_state(crank_rad, crank_velocity_rad_s)
+    def reset(self, q=0.0, qdot=0.0):
+        self.sensor.reset(q, qdot)
+        x0 = self.model_plant.initial_state(q, qdot)
         xs0 = x0 / self.x_scale
         self.ekf.reset(xs0)
         plan = self.horizon.initial_plan(xs0, 0)
@@ -278,7 +278,7 @@ class NMPCProgram(StimulationController):
                                        self.options.startup_iterations, self.options.tol)
         self.d_now = self.plan.d[:, 0].copy()
         self.intensity = 0.0
-        self.measured_velocity_rad_s = float(crank_velocity_rad_s)
+        self.measured_velocity_rad_s = float(qdot)
         self.stats = {"solve_s": [], "iterations": [], "budget_misses": 0, "solves": 0,
                       "qp_failures": 0}
         self.predictions = []            # (t_s, node times, predicted cadence) snapshots
@@ -290,10 +290,10 @@ class NMPCProgram(StimulationController):
         model's states are read by position, the plant's extra states, e.g. fatigue, last)."""
         self._true = np.asarray(x, float)
 
-    def sample(self, t_s, crank_rad, crank_velocity_rad_s, flywheel_rad_s=math.nan):
+    def sample(self, t_s, q, qdot, flywheel_rad_s=math.nan):
         o = self.options
         t_start = time.perf_counter()         # the budget covers observer + solve
-        a, w = self.sensor.sample(t_s, crank_rad, crank_velocity_rad_s)
+        a, w = self.sensor.sample(t_s, q, qdot)
         self.measured_velocity_rad_s = float(w)
         k = int(round(t_s / self.ts_s))
         if o.observer:
@@ -332,7 +332,7 @@ class NMPCProgram(StimulationController):
                 self._next_snapshot += 5.0
         self.plan = nxt
 
-    def pulse(self, t_s, crank_rad, crank_velocity_rad_s) -> np.ndarray:
+    def pulse(self, t_s, q, qdot) -> np.ndarray:
         return self.widths_of(self.d_now)
 
     # ------------------------------------------------------------------ reports
