@@ -65,7 +65,7 @@ def test_rowing_build_with_measured_thigh(tmp_path):
 
 def test_view_html_snapshot_and_animation(cycle_dir):
     from fesmsk.ergometers import build_cycle_model
-    from fesmsk._commands.model import load_built
+    from fesmsk.studies.view_run import load_built
     html = cycle_dir / "view.html"
     assert main(["view", str(cycle_dir), "--html", str(html)]) == 0
     text = html.read_text()

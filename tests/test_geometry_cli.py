@@ -1,6 +1,5 @@
 """`fesmsk muscle moment-arms` CSV grid and `plot_moment_arms` PNGs."""
 
-import argparse
 import csv
 
 import numpy as np
@@ -39,8 +38,8 @@ def test_bad_subject_is_an_input_error(tmp_path, capsys):
 
 
 def test_plot_moment_arms_writes_pngs(tmp_path):
-    from fesmsk._commands._muscle_geometry import plot_moment_arms
-    paths = plot_moment_arms(tmp_path, argparse.Namespace(out=str(tmp_path), moment_arms=True))
+    from fesmsk.viz.muscle_plots import plot_moment_arms
+    paths = plot_moment_arms(tmp_path)
     assert [p.name for p in paths] == ["moment_arms_knee.png", "moment_arms_hip.png",
                                        "crank_torque_per_muscle.png"]
     for p in paths:

@@ -177,6 +177,7 @@ def test_view_html_beside_result_allowed(capsys, built):
     after = tree_digest(built)
     assert (built / "snap.html").is_file()
     after.pop(f"{built.name}/snap.html")
+    after.pop(f"{built.name}/snap.spec.json")       # the view's spec, beside its file
     assert after == before
 
 

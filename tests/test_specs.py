@@ -95,7 +95,10 @@ def test_every_registered_kind_round_trips():
     assert "cycling-run" in kinds
     covered = {"cycling-run", "predictive-study", "rowing-run", "stroke-study",
                "tuning-study", "seat-study", "design-study", "identification-job",
-               "model-build"}
+               "model-build",
+               # tests/test_tool_specs.py
+               "muscle-simulation", "muscle-plot", "moment-arm-table", "data-synthesis",
+               "model-view", "osim-import"}
     assert set(kinds) <= covered, f"add round-trip cases for {set(kinds) - covered}"
 
 

@@ -24,7 +24,7 @@ def register(subparsers) -> None:
                    help="random seed (reproducible output)")
     s.add_argument("--out", required=True, help="output folder (written as a unit)")
     s.add_argument("--noise-nm", type=number(0.0, 10.0, "N·m"), default=0.05,
-                   help="torque noise sigma (N·m)")
+                   help="torque noise sigma (N·m; DataSynthesis.noise_Nm)")
     s.add_argument("--protocol", default="coelho2025",
                    choices=("coelho2025", "coelho2025+frequency"),
                    help="coelho2025+frequency adds 20 Hz and 50 Hz trains at knee 80-110 deg "
@@ -38,16 +38,22 @@ def register(subparsers) -> None:
 
 
 def _synth(args) -> int:
-    from pathlib import Path
-
     from fesmsk.io.outset import OutputSet
-    from fesmsk.ocp.identification.synthetic import synthesize
+    from fesmsk.studies.specs import DataSynthesis
+
+    spec = DataSynthesis(subjects=args.subjects, seed=args.seed, noise_Nm=args.noise_nm,
+                         protocol=args.protocol)
     outs = OutputSet(args.out, "data synth").begin()
-    paths = synthesize(outs.tmp, args.subjects, args.seed, args.noise_nm, protocol=args.protocol)
-    out = outs.commit()
-    for path in paths:
-        print(Path(out) / path.name)
+    res = spec.run()
+    res.write(outs.tmp)
+    report_synthesis(res, outs.commit())
     return 0
+
+
+def report_synthesis(res, out) -> None:
+    from pathlib import Path
+    for path in res.paths:
+        print(Path(out) / path.name)
 
 
 def _validate(args) -> int:

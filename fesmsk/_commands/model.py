@@ -88,10 +88,10 @@ def register(subparsers) -> None:
                                     "(docs/opensim.md).")
     im.add_argument("file", type=input_path, help="the .osim file")
     im.add_argument("--name", default=None, help="muscle-set name (default: the model's)")
-    im.add_argument("--height-m", type=float, default=1.80,
+    im.add_argument("--height-m", type=float, default=None,
                     help="stature of the body (default 1.80 m, the generic OpenSim subject)")
-    im.add_argument("--mass-kg", type=float, default=75.0, help="body mass (default 75 kg)")
-    im.add_argument("--sex", default="male", help="male or female (segment masses)")
+    im.add_argument("--mass-kg", type=float, default=None, help="body mass (default 75 kg)")
+    im.add_argument("--sex", default=None, help="male or female (segment masses; default male)")
     im.add_argument("--out", required=True, help="output folder")
     im.set_defaults(func=run_import)
 
@@ -159,43 +159,28 @@ def run_build(args) -> int:
 
 
 def run_import(args) -> int:
-    """``fesmsk model import-osim``: muscles.yaml, subject.urdf and import.json."""
-    import numpy as np
-
-    from fesmsk.anthropometry import Subject, segment_table
-    from fesmsk.body import write_urdf
-    from fesmsk.io.atomic import write_json
-    from fesmsk.io.osim_import import import_osim, write_muscle_set
+    """``fesmsk model import-osim``: muscles.yaml, subject.urdf, import.json, spec.json."""
     from fesmsk.io.outset import OutputSet
-    from fesmsk.muscles.musclesets import load_muscle_set
+    from fesmsk.studies.specs import OsimImport
 
     outs = OutputSet(args.out, "model import-osim")
-    doc, notes = import_osim(args.file, args.name)
-    doc["subject_height_m"] = float(args.height_m)
-    fr = doc["frames"]
-    lengths = {"thigh": float(fr["femur_length_m"]),
-               "shank": float(np.linalg.norm(fr["ankle_in_tibia_m"]))}
-    table = segment_table(Subject(height_m=args.height_m, mass_kg=args.mass_kg, sex=args.sex,
-                                  segment_lengths_m=lengths))
+    spec = OsimImport(file=args.file, name=args.name,
+                      **{k: getattr(args, k) for k in ("height_m", "mass_kg", "sex")
+                         if getattr(args, k) is not None})
+    res = spec.run()
     outs.begin()
-    ms_path = write_muscle_set(doc, outs.tmp / "muscles.yaml")
-    load_muscle_set(str(ms_path))              # the written set loads (InputError otherwise)
-    write_urdf(table, outs.tmp / "subject.urdf", name=doc["name"])
-    write_json(outs.tmp / "import.json", {
-        "format": "fesmsk-osim-import", "format_version": 1, "source": str(args.file),
-        "muscle_set": "muscles.yaml", "muscles": list(doc["muscles"]),
-        "segment_lengths_m": lengths, "not_carried": notes,
-        "body": {"height_m": args.height_m, "mass_kg": args.mass_kg, "sex": args.sex,
-                 "note": "segment masses and inertias from fesmsk's anthropometric table for "
-                         "this stature and mass (the .osim's bodies are not used)"}})
-    out = outs.commit()
-    print(f"imported {len(doc['muscles'])} muscles ({', '.join(doc['muscles'])}); femur "
-          f"{lengths['thigh']:.4f} m, tibia {lengths['shank']:.4f} m")
-    for n in notes:
-        print(f"not carried: {n}")
-    for f in ("muscles.yaml", "subject.urdf", "import.json"):
-        print(out / f)
+    res.write(outs.tmp)
+    report_import(res, outs.commit())
     return 0
+
+
+def report_import(res, out) -> None:
+    print(f"imported {len(res.doc['muscles'])} muscles ({', '.join(res.doc['muscles'])}); "
+          f"femur {res.lengths['thigh']:.4f} m, tibia {res.lengths['shank']:.4f} m")
+    for n in res.notes:
+        print(f"not carried: {n}")
+    for p in res.paths:
+        print(out / p.name)
 
 
 def report_model(res, out) -> None:
@@ -206,92 +191,29 @@ def report_model(res, out) -> None:
         print(out / p.name)
 
 
-def load_built(directory):
-    """(table, geometry, kind) from a folder written by ``fesmsk model build``."""
-    import json
-    from pathlib import Path
-
-    from fesmsk.anthropometry import Subject, segment_table
-    from fesmsk.errors import InputError
-
-    path = Path(directory) / "model.json"
-    if not path.is_file():
-        raise InputError("dir", str(directory), "has no model.json (run `fesmsk model build`)")
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-        table = segment_table(Subject(**doc["segment_table"]["subject"]))
-        kind, g = doc["ergometer"], dict(doc["geometry"])
-        if kind == "cycle":
-            from fesmsk.ergometers.cycle import CrankLoad, CycleGeometry, Flywheel
-            if g.get("flywheel") is not None:
-                g["flywheel"] = Flywheel(**g["flywheel"])
-            if g.get("load") is not None:
-                g["load"] = CrankLoad(**g["load"])
-            return table, CycleGeometry(**g), kind
-        from fesmsk.ergometers.rowing import RowingGeometry
-        if kind != "rowing":
-            raise ValueError(f"unknown ergometer {kind!r}")
-        return table, RowingGeometry(**g), kind
-    except InputError as exc:
-        raise InputError(f"{path}:{exc.field}", exc.value, exc.allowed, exc.where) from None
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError,
-            AttributeError) as exc:
-        raise InputError("model.json", str(path), f"is not a readable `fesmsk model build` "
-                         f"model ({type(exc).__name__}: {exc})") from None
-
-
-def scene_inputs(table, geometry, kind, animate=False, frames=60, crank_angle_rad=0.0):
-    """(model, visual_model, q or None, qs or None) for the viewer from the assembled model."""
-    import numpy as np
-
-    from fesmsk.ergometers import build_cycle_model, build_rowing_model
-
-    if kind == "cycle":
-        am = build_cycle_model(table, geometry)
-        xs = crank_angle_rad + np.linspace(0.0, 2 * np.pi, int(frames), endpoint=False)
-        x0 = crank_angle_rad
-    else:
-        am = build_rowing_model(table, geometry)
-        t = np.linspace(0.0, 1.0, int(frames))
-        xs = geometry.seat_min_m + (geometry.seat_max_m - geometry.seat_min_m) * \
-            0.5 * (1 - np.cos(2 * np.pi * t))
-        x0 = geometry.seat_min_m
-    if animate:
-        return am.model, am.visual_model, None, np.array([am.q_from_reduced(x) for x in xs])
-    return am.model, am.visual_model, am.q_from_reduced(x0), None
-
-
 def run_view(args) -> int:
     import sys
     import time
 
-    from fesmsk.errors import check_range
-    from fesmsk.io.outset import check_output_file, stale_reason
-    from fesmsk.viz import export_html, serve
-    from fesmsk.viz.result_view import is_result_folder, result_scene
-
     from fesmsk.errors import InputError
-    check_range("frames", args.frames, 2, 2000)
+    from fesmsk.io.outset import check_output_file
+    from fesmsk.studies.specs import ModelView
+    from fesmsk.viz import serve
+
     if args.html is not None and not args.html.strip():
         raise InputError("--html", args.html, "must name a file (omit --html to serve the "
                          "viewer instead)")
+    spec = ModelView(source=args.dir, animate=args.animate, frames=args.frames,
+                     crank_angle_rad=args.crank_angle_rad)
     if args.html:
         check_output_file(args.html, "--html")
-    stale = stale_reason(args.dir)
-    if stale:
-        print(f"warning: {args.dir} is marked stale: {stale}", file=sys.stderr)
-    lines, fps = None, 30.0
-    if is_result_folder(args.dir):
-        sc = result_scene(args.dir)
-        model, visual, q, qs, lines, fps = (sc["model"], sc["visual_model"], None, sc["qs"],
-                                            sc["lines"], sc["fps"])
-    else:
-        table, geometry, kind = load_built(args.dir)
-        model, visual, q, qs = scene_inputs(table, geometry, kind, args.animate, args.frames,
-                                            args.crank_angle_rad)
+    res = spec.run()
+    if res.stale:
+        print(f"warning: {args.dir} is marked stale: {res.stale}", file=sys.stderr)
     if args.html:
-        print(export_html(model, visual, args.html, q=q, qs=qs, fps=fps, lines=lines))
+        print(res.write_file(args.html))
         return 0
+    model, visual, q, qs, lines, fps = res.scene
     server, _scene = serve(model, visual, q=q, qs=qs, fps=fps, lines=lines)
     print(f"meshcat viewer (127.0.0.1 only): {server.web_url}", flush=True)
     try:

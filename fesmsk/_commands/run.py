@@ -34,7 +34,9 @@ def _reporters():
     from fesmsk._commands.optimise import report_predictive
     from fesmsk._commands.simulate import report_cycling
     from fesmsk._commands.design import report_design
-    from fesmsk._commands.model import report_model
+    from fesmsk._commands.data import report_synthesis
+    from fesmsk._commands.model import report_import, report_model
+    from fesmsk._commands.muscle import report_plot
     from fesmsk._commands.seat import report_seat
     from fesmsk._commands.tune import report_tuning
     return {"cycling-run": ("simulate", report_cycling),
@@ -44,7 +46,17 @@ def _reporters():
             "tuning-study": ("tune", report_tuning),
             "seat-study": ("seat-study", report_seat),
             "design-study": ("design-study", report_design),
-            "model-build": ("model build", report_model)}
+            "model-build": ("model build", report_model),
+            "osim-import": ("model import-osim", report_import),
+            "muscle-simulation": ("muscle simulate", _report_path),
+            "moment-arm-table": ("muscle moment-arms", _report_path),
+            "muscle-plot": ("muscle plot", report_plot),
+            "data-synthesis": ("data synth", report_synthesis),
+            "model-view": ("view", _report_path)}
+
+
+def _report_path(res, out) -> None:
+    print(res.path)
 
 
 def _run(args) -> int:

@@ -438,9 +438,11 @@ def write_subject(path: str | Path, meta: SubjectMeta, trials) -> Path:
 
 
 def _fesmsk_own_file(p: Path) -> bool:
-    """A file fesmsk writes beside results (output manifest, stale marker, lock, summary)."""
+    """A file fesmsk writes beside results (output manifest, stale marker, lock, summary,
+    spec.json)."""
     from fesmsk.io.outset import MANIFEST_NAME, STALE_NAME  # noqa: PLC0415
-    return p.is_file() and (p.name in (MANIFEST_NAME, STALE_NAME, "summary.csv")
+    from fesmsk.io.specs import SPEC_FILE  # noqa: PLC0415
+    return p.is_file() and (p.name in (MANIFEST_NAME, STALE_NAME, SPEC_FILE, "summary.csv")
                             or p.name.endswith(".fesmsk-lock"))
 
 

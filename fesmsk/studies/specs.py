@@ -35,7 +35,9 @@ from fesmsk.io.specs import spec_type
 __all__ = ["FAMILY_PRESETS", "SubjectSpec", "IdentifiedSubject", "IdentifiedMuscle",
            "CycleSpec", "ControllerSpec", "ReferenceSpec", "CyclingRun", "PredictiveStudy",
            "RowingSpec", "RowingControllerSpec", "RowingRun", "StrokeStudy", "TuningStudy",
-           "SeatStudy", "DesignStudy", "IdentificationJob", "ModelBuild", "CONTROLLER_LAWS",
+           "SeatStudy", "DesignStudy", "IdentificationJob", "ModelBuild", "MuscleSimulation",
+           "MusclePlot", "MomentArmTable", "DataSynthesis", "ModelView", "OsimImport",
+           "CONTROLLER_LAWS",
            "ROWING_LAWS", "DISTURBANCE_KINDS"]
 
 CONTROLLER_LAWS = ("open", "pi", "pid", "fuzzy", "oscillator", "rst", "nmpc")
@@ -797,6 +799,10 @@ class ModelBuild:
         from fesmsk.studies.model_run import run_model_build  # noqa: PLC0415
         return run_model_build(self)
 
+
+# the tool commands' specs (muscle, data synth, view, import-osim), registered here too
+from fesmsk.studies.tool_specs import (DataSynthesis, ModelView, MomentArmTable,  # noqa: E402,F401
+                                       MusclePlot, MuscleSimulation, OsimImport)
 
 # the codec, with every kind above registered (import from here to read any study spec)
 from fesmsk.io.specs import (dumps, from_json, loads, read_spec, to_json,  # noqa: E402,F401

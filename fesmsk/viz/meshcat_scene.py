@@ -249,14 +249,37 @@ def _draw(model, visual_model, q, qs, fps, camera, viewer=None, lines=None) -> S
     return scene
 
 
+class _CountingUUID:
+    """Stands in for the ``uuid`` module inside ``meshcat.geometry`` during an export: the
+    geometry and material ids become 1, 2, 3, ... instead of time-based ``uuid1`` values, so
+    the same scene writes the same bytes (a rerun of ``fesmsk view --html`` is comparable)."""
+
+    def __init__(self):
+        import uuid  # noqa: PLC0415
+        self._uuid, self._n = uuid, 0
+
+    def uuid1(self, *_, **__):
+        self._n += 1
+        return self._uuid.UUID(int=self._n)
+
+    def __getattr__(self, name):
+        return getattr(self._uuid, name)
+
+
 def export_html(model, visual_model, path, q=None, qs=None, fps: float = 30.0,
                 camera=None, lines=None) -> Path:
     """Static HTML snapshot of ``q`` (default neutral), or an animation of ``qs`` (n × nq)
-    with optional coloured ``lines`` (:meth:`Scene.animate`).
+    with optional coloured ``lines`` (:meth:`Scene.animate`). Deterministic: the same scene
+    gives the same file (:class:`_CountingUUID`).
 
     ``camera`` (keywords of :meth:`Scene.set_camera`) defaults to :func:`auto_camera`.
     """
-    return _draw(model, visual_model, q, qs, fps, camera, lines=lines).write_html(path)
+    import meshcat.geometry as mg  # noqa: PLC0415
+    saved, mg.uuid = mg.uuid, _CountingUUID()
+    try:
+        return _draw(model, visual_model, q, qs, fps, camera, lines=lines).write_html(path)
+    finally:
+        mg.uuid = saved
 
 
 def serve(model, visual_model, q=None, qs=None, fps: float = 30.0, camera=None, lines=None):

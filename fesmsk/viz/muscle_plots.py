@@ -9,7 +9,8 @@ import numpy as np
 from fesmsk.io.atomic import write_png
 from fesmsk.muscles.channels import split_side
 
-__all__ = ["plot_moment_arm_curves", "plot_crank_torques"]
+__all__ = ["plot_moment_arm_curves", "plot_crank_torques", "plot_curves", "plot_ding_response",
+           "plot_moment_arms"]
 
 _KNEE_MUSCLES = ("vasti", "rect_fem", "hamstrings", "bifemsh", "gastroc")
 _HIP_MUSCLES = ("glut_max", "hamstrings", "iliopsoas", "rect_fem")
@@ -89,3 +90,107 @@ def plot_crank_torques(crank_torques, path, title: str = "") -> Path:
     ax.legend(fontsize=8, ncol=2)
     fig.tight_layout()
     return write_png(fig, path, dpi=110)
+
+
+# ------------------------------------------------------ curves and Ding responses (muscle plot)
+
+def plot_curves(out_dir: Path) -> list[Path]:
+    """Anderson, De Groote, Riener curves and passive moments (two PNGs)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from fesmsk.muscles import curves as C
+
+    fig, ax = plt.subplots(2, 3, figsize=(13, 7))
+    th = np.linspace(-1.5, 3.5, 500)
+    ax[0, 0].plot(th, C.anderson_torque_angle(th, 1.133, np.pi / 1.258))
+    ax[0, 0].set(title="Anderson A_TA (Jafari eq. 1), S1 knee ext.", xlabel="θ (rad)")
+    w = np.linspace(-1, 8, 901)
+    w1, w2 = 1.517, 3.952
+    ax[0, 1].plot(w, C.anderson_torque_velocity(w, w1, w2), label="resolved (used)")
+    printed = C.anderson_torque_velocity_as_printed(w, w1, w2)
+    ax[0, 1].plot(w, np.where(np.abs(printed) < 3, printed, np.nan), "--", label="as printed")
+    ax[0, 1].plot([w1, w2], [0.75, 0.5], "ko")
+    ax[0, 1].set(title="Anderson A_TV (eq. 2), S1 knee ext.", xlabel="ω shortening (rad/s)",
+                 ylim=(-1.5, 2.5))
+    ax[0, 1].legend()
+    l = np.linspace(0.3, 1.8, 300)
+    ax[0, 2].plot(l, C.active_force_length(l), label="active (De Groote)")
+    ax[0, 2].plot(l, np.maximum(C.passive_force_length(l), 0), label="passive (De Groote)")
+    ax[0, 2].plot(l, C.riener_force_length(l, 0.45), ":", label="Riener ε = 0.45")
+    ax[0, 2].set(title="force-length", xlabel="l / l_opt", ylim=(0, 1.6))
+    ax[0, 2].legend()
+    v = np.linspace(-1, 1, 300)
+    ax[1, 0].plot(v, C.force_velocity(v), label="De Groote (+ = lengthening)")
+    ax[1, 0].plot(v, C.riener_force_velocity(v), ":", label="Riener (− = shortening)")
+    ax[1, 0].set(title="force-velocity", xlabel="v / v_max")
+    ax[1, 0].legend()
+    lt = np.linspace(0.99, 1.06, 200)
+    ax[1, 1].plot(lt, C.tendon_force_length(lt))
+    ax[1, 1].axvline(1.049, ls=":")
+    ax[1, 1].set(title="tendon force-length (De Groote)", xlabel="l_T / l_slack")
+    kn = np.radians(np.linspace(0, 130, 200))
+    for hip in (0, 45, 90):
+        ax[1, 2].plot(np.degrees(kn), C.riener_passive_moments(np.radians(hip), kn, 0.0)[1],
+                      label=f"hip {hip}°")
+    ax[1, 2].set(title="passive knee moment (Riener & Edrich 1999)",
+                 xlabel="knee flexion (°)", ylabel="N·m", ylim=(-30, 30))
+    ax[1, 2].legend()
+    for a in ax.flat:
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    paths = [write_png(fig, Path(out_dir) / "muscle_curves.png", dpi=110, bbox_inches="tight")]
+    plt.close(fig)
+    return paths
+
+
+def plot_ding_response(out_dir: Path) -> list[Path]:
+    """Ding 2003 / 2007 force and calcium for a 1 s, 33 Hz train (and 2007 with fatigue)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from fesmsk.muscles.activation import ding2003, ding2007
+    from fesmsk.muscles.activation.pulses import pulse_train
+
+    pt = pulse_train(33.0, 1.0)
+    fig, ax = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+    tr = ding2003.simulate(pt, 1.5)
+    ax[0].plot(tr.t, tr.force_N, "k", label="Ding 2003")
+    ax[1].plot(tr.t, tr.states["c_N"], "k", lw=0.8, label="Ding 2003")
+    for us in (200, 300, 400, 600):
+        tr = ding2007.simulate(pt, us * 1e-6, 1.5)
+        ax[0].plot(tr.t, tr.force_N, label=f"Ding 2007, {us} µs")
+        if us == 400:
+            ax[1].plot(tr.t, tr.states["c_N"], lw=0.8, label="Ding 2007 (τc = 11 ms)")
+    ax[0].set(ylabel="force (N)", title="33 Hz train, 1 s (pulses as events, exact calcium)")
+    ax[1].set(ylabel="c_N (–)", xlabel="time (s)")
+    for a in ax:
+        a.legend(fontsize=8)
+        a.grid(alpha=0.3)
+    fig.tight_layout()
+    paths = [write_png(fig, Path(out_dir) / "ding_response_33hz.png", dpi=110,
+                       bbox_inches="tight")]
+    plt.close(fig)
+    return paths
+
+
+def plot_moment_arms(out_dir, height_m: float = 1.80, mass_kg: float = 75.0, sex: str = "male",
+                     table: str = "deleva", muscle_set: str = "gait10dof18musc") -> list[Path]:
+    """PNGs of moment arms versus angle of ``muscle_set`` on this subject's body, plus the
+    crank torque of each muscle over a revolution (35 rpm, full activation) on a reference
+    recumbent geometry (l_x 0.70, l_y 0.10, l_cr 0.15 m, q_tr 1.2 rad)."""
+    from fesmsk.ergometers.cycle import CycleGeometry
+    from fesmsk.muscles.geometry_table import subject_geometry
+    from fesmsk.muscles.layer import MuscleLayer
+
+    g = subject_geometry(height_m, mass_kg, sex, table, muscle_set)
+    who = f"{height_m:g} m, {mass_kg:g} kg {sex} ({table}), {muscle_set}"
+    paths = plot_moment_arm_curves(g, out_dir, "r", title=who)
+    layer = MuscleLayer(g.model, g.muscle_set, muscles=g.names)
+    geom = CycleGeometry(seat_x_m=0.70, seat_y_m=0.10, crank_length_m=0.15, trunk_rad=1.2)
+    ct = layer.crank_torque_per_muscle(35.0, geom, activation=1.0, n=180)
+    paths.append(plot_crank_torques(ct, Path(out_dir) / "crank_torque_per_muscle.png",
+                                    title=f"crank torque per muscle, 35 rpm, a = 1\n{who}; "
+                                          "l_x 0.70, l_y 0.10, l_cr 0.15 m, q_tr 1.2 rad"))
+    return paths

@@ -264,9 +264,9 @@ def isokinetic_trials(rng, meta, muscle, base, a_true, noise_Nm, truth):
 PROTOCOLS = ("coelho2025", "coelho2025+frequency")
 
 
-def synthesize(out_dir: str | Path, n_subjects: int, seed: int, noise_Nm: float = 0.05,
-               prefix: str = "S", protocol: str = "coelho2025", **options) -> list[Path]:
-    """Write ``n_subjects`` virtual subjects (folders ``S001``...) with truth.json under ``out_dir``.
+def synthetic_subjects(n_subjects: int, seed: int, noise_Nm: float = 0.05, prefix: str = "S",
+                       protocol: str = "coelho2025", **options) -> list[tuple]:
+    """``n_subjects`` virtual subjects in memory: (subject id, meta, trials, truth) each.
 
     ``protocol``: ``coelho2025`` (default) or ``coelho2025+frequency``, which adds the
     :data:`FREQUENCY_SERIES` trains (both muscles) from a separate random stream per subject,
@@ -289,10 +289,26 @@ def synthesize(out_dir: str | Path, n_subjects: int, seed: int, noise_Nm: float 
                                            **options)
         truth["seed"] = int(seed)
         truth["protocol"] = protocol
+        out.append((sid, meta, trials, truth))
+    return out
+
+
+def write_subjects(out_dir: str | Path, subjects) -> list[Path]:
+    """Write :func:`synthetic_subjects`' subjects as folders with truth.json under ``out_dir``."""
+    out = []
+    for sid, meta, trials, truth in subjects:
         folder = write_subject(Path(out_dir) / sid, meta, trials)
         write_json(folder / "truth.json", truth)
         out.append(folder)
     return out
+
+
+def synthesize(out_dir: str | Path, n_subjects: int, seed: int, noise_Nm: float = 0.05,
+               prefix: str = "S", protocol: str = "coelho2025", **options) -> list[Path]:
+    """Write ``n_subjects`` virtual subjects (folders ``S001``...) with truth.json under
+    ``out_dir`` (:func:`synthetic_subjects`, :func:`write_subjects`)."""
+    return write_subjects(out_dir, synthetic_subjects(n_subjects, seed, noise_Nm, prefix,
+                                                      protocol, **options))
 
 
 def truth_as_identification(params: dict, truth: dict) -> dict:
