@@ -240,8 +240,9 @@ def layer_rates(layer, l_mt, v_mt, activation, excitation=None,
     cast = (lambda x: ca.DM(np.asarray(x, float))) if sym else np.asarray
     l_n, v_n, _ = layer.fibre_state(l_mt, v_mt)
     l_opt, v_max = cast(layer.l_opt), cast(layer.v_max)
-    f_iso = curves.active_force_length(l_n)
-    f_ce = cast(layer.f_max) * activation * f_iso * curves.force_velocity(v_n)
+    k = getattr(layer, "curve_constants", curves.DEFAULT_CURVES)
+    f_iso = curves.active_force_length(l_n, k)
+    f_ce = cast(layer.f_max) * activation * f_iso * curves.force_velocity(v_n, k)
     return umberger2003_rates(excitation, activation, l_n, v_n * v_max * l_opt, f_ce, f_iso,
                               cast(e.mass_kg), l_opt, cast(e.fast_twitch_fraction), params)
 

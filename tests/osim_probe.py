@@ -12,7 +12,14 @@ compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
      "muscles": {"states": [{coord: value}], "coordinates": [coord, ...],
                  "forces": [{"q": {...}, "u": {...}, "activation": a}]} | null,
      "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null,
-     "inverse_dynamics": {"motion": "motion.mot", "times": [...]} | null}
+     "inverse_dynamics": {"motion": "motion.mot", "times": [...]} | null,
+     "equilibrium": {"states": [{"q": {...}, "activation": a}],
+                     "rates": [{"q": {...}, "u": {...}, "activation": a,
+                                "tendon_force_norm": [per muscle]}]} | null}
+
+or, without a model, ``{"curves": {"fibre_length": [...], "fibre_velocity": [...],
+"force_velocity": [...], "tendon_length": [...], "tendon_force": [...]}}``: the values of
+DeGrooteFregly2016Muscle's curve functions.
 
 Answer (JSON, the last line of stdout): the coordinate names in mobility order; per state the mass matrix
 (``SimbodyMatterSubsystem.calcM``) and the inverse-dynamics generalized forces
@@ -33,6 +40,21 @@ def main():
     req = json.load(sys.stdin)
     osim.Logger.setLevelString("error")
     osim.Logger.removeFileSink()             # no opensim.log in the folder the tests run in
+    if req.get("curves"):
+        # DeGrooteFregly2016Muscle's own curve functions (default properties), no model
+        cr = req["curves"]
+        mu = osim.DeGrooteFregly2016Muscle()
+        mu.finalizeFromProperties()
+        sys.stdout.write("\n" + json.dumps({"curves": {
+            "active": [mu.calcActiveForceLengthMultiplier(x) for x in cr["fibre_length"]],
+            "passive": [mu.calcPassiveForceMultiplier(x) for x in cr["fibre_length"]],
+            "velocity": [mu.calcForceVelocityMultiplier(v) for v in cr["fibre_velocity"]],
+            "velocity_inverse": [mu.calcForceVelocityInverseCurve(f)
+                                 for f in cr["force_velocity"]],
+            "tendon": [mu.calcTendonForceMultiplier(x) for x in cr["tendon_length"]],
+            "tendon_inverse": [mu.calcTendonForceLengthInverseCurve(f)
+                               for f in cr["tendon_force"]]}}) + "\n")
+        return
     model = osim.Model(req["model"])
     state = model.initSystem()
     cs = model.getCoordinateSet()
@@ -185,6 +207,40 @@ def main():
             tau = solver.solve(state, udot)
             taus.append([tau.get(i) for i in range(tau.size())])
         out["inverse_dynamics"] = taus
+    if req.get("equilibrium"):
+        # compliant tendons (DeGrooteFregly2016Muscle, explicit tendon-force state): the
+        # muscle-tendon equilibrium by Model.equilibrateMuscles at given coordinates and
+        # activation, and the tendon-force derivative at given state and normalised force
+        eqr = req["equilibrium"]
+        state = model.initSystem()
+        muscles = model.getMuscles()
+        mu = [osim.DeGrooteFregly2016Muscle.safeDownCast(muscles.get(i))
+              for i in range(muscles.getSize())]
+        out["muscle_names"] = [m.getName() for m in mu]
+
+        def put(st):
+            for c in coords:
+                c.setLocked(state, False)
+                c.setValue(state, float(st["q"].get(c.getName(), c.getDefaultValue())), False)
+                c.setSpeedValue(state, float(st.get("u", {}).get(c.getName(), 0.0)))
+            for m in mu:
+                m.setActivation(state, float(st["activation"]))
+        rows = []
+        for st in eqr.get("states", []):
+            put(st)
+            model.equilibrateMuscles(state)
+            model.realizeDynamics(state)
+            rows.append({"tendon_force_norm": [m.getNormalizedTendonForce(state) for m in mu],
+                         "residual": [m.getEquilibriumResidual(state) for m in mu]})
+        out["equilibrium"] = rows
+        rates = []
+        for st in eqr.get("rates", []):
+            put(st)
+            for m, f in zip(mu, st["tendon_force_norm"]):
+                m.setNormalizedTendonForce(state, float(f))
+            model.realizeAcceleration(state)
+            rates.append([m.getNormalizedTendonForceDerivative(state) for m in mu])
+        out["rates"] = rates
     if req.get("table"):
         table = osim.TimeSeriesTable(req["table"])
         out["table_columns"] = list(table.getColumnLabels())

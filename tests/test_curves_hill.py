@@ -4,45 +4,75 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from fesmsk.errors import InputError
 from fesmsk.muscles import curves as C
 
 
-def test_degroote_active_force_length_peak():
+PAPER = "degroote2016-paper"
+
+
+def test_degroote_paper_constants_active_force_length_peak():
     # f_L(1) = 0.815 e^{-0.5(0.055/0.225)^2} + 0.433 e^{-0.5(0.283/0.170)^2} + 0.1 = 0.99933
-    # (hand evaluation of supplementary eq. S2 with De Groote 2016's constants)
+    # (hand evaluation of supplementary eq. S2 with De Groote 2016's printed constants)
     hand = (0.815 * np.exp(-0.5 * (1 - 1.055) ** 2 / (0.162 + 0.063) ** 2)
             + 0.433 * np.exp(-0.5 * (1 - 0.717) ** 2 / (-0.030 + 0.200) ** 2) + 0.100)
-    assert C.active_force_length(1.0) == pytest.approx(hand, rel=1e-14)
-    assert C.active_force_length(1.0) == pytest.approx(1.0, abs=1e-3)
+    assert C.active_force_length(1.0, PAPER) == pytest.approx(hand, rel=1e-14)
+    assert C.active_force_length(1.0, PAPER) == pytest.approx(1.0, abs=1e-3)
     # maximum near l = 1 (within 3 %), small at 0.4 and 1.8
     l = np.linspace(0.4, 1.8, 1401)
-    f = C.active_force_length(l)
-    assert abs(l[np.argmax(f)] - 1.0) < 0.03
-    assert f[0] < 0.1 and f[-1] < 0.1
+    for k in (PAPER, C.DEFAULT_CURVES):
+        f = C.active_force_length(l, k)
+        assert abs(l[np.argmax(f)] - 1.0) < 0.03
+        assert f[0] < 0.1 and f[-1] < 0.1
 
 
-def test_degroote_force_velocity_values():
+def test_degroote_paper_constants_force_velocity_values():
     # f_V(0) = -0.318 asinh(-0.374) + 0.886 = 1.0023; f_V(-1) ~ 0 (max shortening, v_max)
-    assert C.force_velocity(0.0) == pytest.approx(-0.318 * np.arcsinh(-0.374) + 0.886, rel=1e-14)
-    assert C.force_velocity(0.0) == pytest.approx(1.0, abs=3e-3)
-    assert abs(C.force_velocity(-1.0)) < 0.015
+    assert C.force_velocity(0.0, PAPER) == pytest.approx(-0.318 * np.arcsinh(-0.374) + 0.886,
+                                                         rel=1e-14)
+    assert C.force_velocity(0.0, PAPER) == pytest.approx(1.0, abs=3e-3)
+    assert abs(C.force_velocity(-1.0, PAPER)) < 0.015
     v = np.linspace(-1, 1, 201)
-    assert np.all(np.diff(C.force_velocity(v)) > 0)   # monotone (Hill)
+    for k in (PAPER, C.DEFAULT_CURVES):
+        assert np.all(np.diff(C.force_velocity(v, k)) > 0)   # monotone (Hill)
+
+
+def test_default_constants_pass_through_opensims_key_points():
+    """The default set is OpenSim's DeGrooteFregly2016Muscle: its header documents that the
+    refitted curves pass through f_L(1) = 1, f_V(0) = 1, f_V(-1) = 0; the passive curve is 0
+    at l~ = 0.2 (its minimum fibre length) and 1 at 1 + e0 = 1.6; the tendon (c2 = c3 = 0.2:
+    "the y-value at 0 strain is 0") is 0 at slack and 1 at 4.9 % strain. (Values against
+    OpenSim's own curve functions: tests/test_osim_export.py.)"""
+    assert C.DEFAULT_CURVES == "degroote2016-opensim"
+    assert C.active_force_length(1.0) == pytest.approx(1.0, abs=1e-15)
+    assert C.force_velocity(0.0) == pytest.approx(1.0, abs=1e-15)
+    assert C.force_velocity(-1.0) == pytest.approx(0.0, abs=1e-15)
+    np.testing.assert_allclose(C.passive_force_length(np.array([0.2, 1.6])), [0.0, 1.0],
+                               atol=1e-15)
+    assert C.tendon_force_length(1.0) == pytest.approx(0.0, abs=1e-15)
+    assert C.tendon_force_length(1.049) == pytest.approx(1.0, rel=1e-13)
+    with pytest.raises(InputError, match="curve_constants"):
+        C.active_force_length(1.0, "degroote2016")
 
 
 def test_degroote_force_velocity_inverse_consistency():
     v = np.linspace(-1, 1, 41)
-    np.testing.assert_allclose(C.force_velocity_inverse(C.force_velocity(v)), v, atol=1e-13)
+    for k in (PAPER, C.DEFAULT_CURVES):
+        np.testing.assert_allclose(C.force_velocity_inverse(C.force_velocity(v, k), k), v,
+                                   atol=1e-13)
+        f = np.linspace(0.0, 2.0, 9)
+        np.testing.assert_allclose(C.tendon_force_length(C.tendon_force_length_inverse(
+            f, constants=k), constants=k), f, atol=1e-13)
 
 
-def test_degroote_passive_and_tendon():
-    # passive: 0 at optimal length, 1 at 1 + e0 = 1.6 (eq. S3)
-    np.testing.assert_allclose(C.passive_force_length(np.array([1.0, 1.6])), [0.0, 1.0],
+def test_degroote_paper_constants_passive_and_tendon():
+    # passive: 0 at optimal length, 1 at 1 + e0 = 1.6 (eq. S3 as printed)
+    np.testing.assert_allclose(C.passive_force_length(np.array([1.0, 1.6]), PAPER), [0.0, 1.0],
                                atol=1e-15)
     # tendon: 1 normalised force at 4.9 % strain (OpenSim kT definition)
-    assert C.tendon_force_length(1.049) == pytest.approx(1.0, rel=1e-13)
-    # at slack length c1 exp(kT (1 - c2)) - c3 is slightly negative (noted in OpenSim)
-    assert -0.05 < C.tendon_force_length(1.0) < 0.0
+    assert C.tendon_force_length(1.049, constants=PAPER) == pytest.approx(1.0, rel=1e-13)
+    # at slack length c1 exp(kT (1 - c2)) - c3 is slightly negative with c2 = 0.995, c3 = 0.25
+    assert -0.05 < C.tendon_force_length(1.0, constants=PAPER) < 0.0
 
 
 def test_riener_contraction_curves():
@@ -88,7 +118,8 @@ def test_numpy_and_casadi_agree():
     fns = [C.active_force_length, C.force_velocity, C.force_velocity_inverse,
            C.passive_force_length, C.tendon_force_length,
            lambda v: C.riener_force_length(v, 0.45), lambda v: C.riener_force_velocity(v - 1.5),
-           lambda v: C.riener_passive_moments(v, 0.8 * v, 0.1 - v)[1]]
+           lambda v: C.riener_passive_moments(v, 0.8 * v, 0.1 - v)[1],
+           lambda v: C.passive_force_length(v, PAPER), lambda v: C.active_force_length(v, PAPER)]
     for fn in fns:
         f = ca.Function("f", [x], [fn(x)])
         for p in pts:

@@ -23,17 +23,32 @@ def layer(body):
     return MuscleLayer(body)
 
 
-def _degroote(l_n, v_n):
-    """De Groote et al. 2016 eq. S2-S4 written out from the published constants (SEEDS.md)."""
-    b = [(0.815, 1.055, 0.162, 0.063), (0.433, 0.717, -0.030, 0.200), (0.100, 1.000, 0.354, 0.0)]
+def _degroote(l_n, v_n, paper=False):
+    """De Groote et al. 2016 eq. S2-S4 written out by hand. Default: the constants of OpenSim
+    4.6's DeGrooteFregly2016Muscle.h (fesmsk's default set: full-precision b with b11 set for
+    f_L(1) = 1, d1/d4 refitted, passive zero at l~ = 0.2); ``paper``: the supplement's printed
+    3-decimal constants (SEEDS.md), passive zero at l~ = 1."""
+    if paper:
+        b = [(0.815, 1.055, 0.162, 0.063), (0.433, 0.717, -0.030, 0.200),
+             (0.100, 1.000, 0.354, 0.0)]
+        d1, d4, l0 = -0.318, 0.886, 1.0
+    else:
+        b = [(0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
+             (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),
+             (0.1, 1.0, 0.353553390593274, 0.0)]
+        d1, d4, l0 = -0.3211346127989808, 0.8825327733249912, 0.2
     fl = sum(b1 * np.exp(-0.5 * (l_n - b2) ** 2 / (b3 + b4 * l_n) ** 2) for b1, b2, b3, b4 in b)
     x = -8.149 * v_n - 0.374
-    fv = -0.318 * np.log(x + np.sqrt(x * x + 1)) + 0.886
-    fp = max((np.exp(4 * (l_n - 1) / 0.6) - 1) / (np.exp(4) - 1), 0.0)
+    fv = d1 * np.log(x + np.sqrt(x * x + 1)) + d4
+    c = np.exp(4 * (l0 - 1) / 0.6)
+    fp = max((np.exp(4 * (l_n - 1) / 0.6) - c) / (np.exp(4) - c), 0.0)
     return fl, fv, fp
 
 
-def test_forces_match_hand_computed_hill_model(layer):
+@pytest.mark.parametrize("paper", [False, True])
+def test_forces_match_hand_computed_hill_model(layer, body, paper):
+    if paper:
+        layer = MuscleLayer(body, curve_constants="degroote2016-paper")
     g = layer.geometry
     q = g.q_from_angles("r", 0.6, 1.1, 0.1)[0]
     qd = np.zeros(layer.nv)
@@ -51,7 +66,7 @@ def test_forces_match_hand_computed_hill_model(layer):
         l_m = np.hypot(h, l_mt[i] - l_ts)
         cos_a = (l_mt[i] - l_ts) / l_m
         v_n = np.clip(v_mt[i] * cos_a / (spec.v_max_lopt_per_s * l_opt), -1, 1)
-        fl, fv, fp = _degroote(l_m / l_opt, v_n)
+        fl, fv, fp = _degroote(l_m / l_opt, v_n, paper)
         assert F[i] == pytest.approx(spec.f_max_N * (0.6 * fl * fv + fp) * cos_a, rel=1e-10), m
 
 

@@ -222,62 +222,109 @@ def test_muscle_lengths_and_moment_arms_equal_fesmsk(exported):
     assert worst_l < 1e-6 and worst_r < 1e-6
 
 
-#: DeGrooteFregly2016Muscle's curve constants, full precision (OpenSim 4.6
-#: DeGrooteFregly2016Muscle.h, from De Groote's optcntrlmuscle code; b11 set so f_L(1) = 1).
-#: fesmsk's curves use the paper supplement's 3-decimal values (f_L(1) = 0.9993,
-#: f_V(0) = 1.0023): that alone moves the active force by up to 3e-3 F_max.
-OSIM_B = ((0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
-          (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),
-          (0.1, 1.0, 0.353553390593274, 0.0))
-OSIM_D = (-0.3211346127989808, -8.149, -0.374, 0.8825327733249912)
+def test_fesmsk_curves_equal_opensims_own_curve_functions():
+    """fesmsk's default De Groote curves against DeGrooteFregly2016Muscle's own calc*
+    functions (OpenSim 4.6, default properties) on grids over their domains: the same
+    constants, so equal to rounding; the paper's 3-decimal set differs by up to 1.8e-2."""
+    from fesmsk.muscles import curves as C
+    l = np.linspace(0.2, 1.8, 33)
+    v = np.linspace(-1.0, 1.0, 21)
+    fv = np.linspace(0.05, 1.75, 18)
+    lt = np.linspace(1.0, 1.06, 13)
+    ft = np.linspace(0.0, 1.5, 16)
+    out = _probe({"curves": {"fibre_length": l.tolist(), "fibre_velocity": v.tolist(),
+                             "force_velocity": fv.tolist(), "tendon_length": lt.tolist(),
+                             "tendon_force": ft.tolist()}})["curves"]
+    ours = {"active": C.active_force_length(l), "passive": C.passive_force_length(l),
+            "velocity": C.force_velocity(v), "velocity_inverse": C.force_velocity_inverse(fv),
+            "tendon": C.tendon_force_length(lt), "tendon_inverse": C.tendon_force_length_inverse(ft)}
+    worst = {k: float(np.max(np.abs(np.array(out[k]) - ours[k]))) for k in ours}
+    P = "degroote2016-paper"
+    paper = max(np.max(np.abs(np.array(out["active"]) - C.active_force_length(l, P))),
+                np.max(np.abs(np.array(out["passive"]) - C.passive_force_length(l, P))))
+    print(f"curves: fesmsk default vs OpenSim {max(worst.values()):.1e}; paper set {paper:.1e}")
+    assert max(worst.values()) < 1e-12, worst
+    assert paper > 1e-3                     # the named variant is a different curve
 
 
-def _osim_active(l_n, v_n):
-    f_l = sum(b1 * np.exp(-0.5 * (l_n - b2) ** 2 / (b3 + b4 * l_n) ** 2)
-              for b1, b2, b3, b4 in OSIM_B)
-    d1, d2, d3, d4 = OSIM_D
-    x = d2 * v_n + d3
-    return f_l * (d1 * np.log(x + np.sqrt(x * x + 1.0)) + d4)
-
-
-def test_active_muscle_force_equals_fesmsk_kinematics_with_opensim_curves(exported):
-    """OpenSim's DeGrooteFregly2016Muscle (rigid tendon) at given posture, joint speeds and
-    activation against fesmsk's MuscleLayer: fibre length, pennation and fibre velocity
-    from fesmsk (``fibre_state``), F_max from the export, and the curves with OpenSim's
-    full-precision constants: the active fibre force along the tendon to 1e-6 F_max. With
-    fesmsk's own (paper-rounded) curves the difference is reported: up to 3e-3 F_max; the
-    passive curves differ by construction (OpenSim shifts its zero to l̃ = 0.2)."""
-    from fesmsk.muscles.layer import MuscleLayer
-    am, path = exported
-    layer = MuscleLayer(am)
-    rng = np.random.default_rng(9)
+def _force_states(am, n, seed):
+    rng = np.random.default_rng(seed)
     reqs, qs = [], []
-    for _ in range(8):
+    for _ in range(n):
         phi = rng.uniform(0, 2 * np.pi)
         q = am.q_from_reduced(phi)
         v = am.v_from_reduced(phi, rng.uniform(-6, 6))
         a = float(rng.uniform(0.05, 1.0))
         reqs.append({"q": _coords(am, q), "u": _coords(am, v, "v"), "activation": a})
         qs.append((q, v, a))
+    return reqs, qs
+
+
+def test_muscle_forces_equal_fesmsk_own_curves(exported):
+    """OpenSim's DeGrooteFregly2016Muscle (rigid tendon) at 8 random postures, joint speeds
+    and activations against fesmsk's own MuscleLayer.muscle_forces (default curve constants =
+    OpenSim's): the active fibre force along the tendon and the total (active + passive) to
+    1e-6 of F_max and to 1e-6 of the force itself where it exceeds 1 % of F_max (issue 22)."""
+    from fesmsk.muscles.layer import MuscleLayer
+    am, path = exported
+    layer = MuscleLayer(am)
+    reqs, qs = _force_states(am, 8, 9)
     out = _probe({"model": str(path), "muscles": {"states": [], "coordinates": [],
                                                   "forces": reqs}})
     col = [out["muscle_names"].index(n) for n in layer.muscle_names]
-    worst, worst_own, worst_total = 0.0, 0.0, 0.0
+    worst_act = worst_tot = worst_rel = 0.0
     for (q, v, a), row in zip(qs, out["forces"]):
-        l_mt, v_mt, _ = layer._kinematics(q, v)
-        l_n, v_n, cos_a = layer.fibre_state(l_mt, v_mt)
         act_os = np.array(row["active"])[col]
-        ref = layer.f_max * a * _osim_active(l_n, v_n) * cos_a
-        worst = max(worst, np.max(np.abs(act_os - ref) / layer.f_max))
-        own = layer.muscle_forces(q, v, a, passive=False)
-        worst_own = max(worst_own, np.max(np.abs(act_os - own) / layer.f_max))
-        tot = act_os + np.array(row["passive"])[col]
-        worst_total = max(worst_total, np.max(np.abs(tot - layer.muscle_forces(q, v, a))
-                                              / layer.f_max))
-    print(f"muscle force: {worst:.2e} F_max with OpenSim's constants; fesmsk's own curves "
-          f"{worst_own:.2e} (active), {worst_total:.2e} (with the passive) F_max")
-    assert worst < 1e-6
-    assert worst_own < 5e-3          # the rounding of the paper's constants, nothing more
+        tot_os = act_os + np.array(row["passive"])[col]
+        act = layer.muscle_forces(q, v, a, passive=False)
+        tot = layer.muscle_forces(q, v, a)
+        worst_act = max(worst_act, np.max(np.abs(act_os - act) / layer.f_max))
+        worst_tot = max(worst_tot, np.max(np.abs(tot_os - tot) / layer.f_max))
+        big = np.abs(tot_os) > 0.01 * layer.f_max
+        worst_rel = max(worst_rel, np.max(np.abs(tot_os - tot)[big] / np.abs(tot_os[big])))
+    print(f"muscle force vs OpenSim: active {worst_act:.1e} F_max, total {worst_tot:.1e} F_max, "
+          f"{worst_rel:.1e} of the force")
+    assert worst_act < 1e-6 and worst_tot < 1e-6 and worst_rel < 1e-6
+
+
+@pytest.fixture(scope="module")
+def exported_compliant(tmp_path_factory):
+    t = segment_table(Subject(height_m=1.78, mass_kg=72.0, sex="female"))
+    am = build_cycle_model(t, default_cycle_geometry(t))
+    names = ["vasti_r", "rect_fem_r", "hamstrings_r", "glut_max_r", "gastroc_r", "soleus_r"]
+    path = write_osim(am, tmp_path_factory.mktemp("osimc") / "cycle_compliant.osim",
+                      muscles=names, tendon="compliant")
+    return am, path, names
+
+
+def test_compliant_tendon_equilibrium_and_rate_equal_opensims(exported_compliant):
+    """Compliant tendons: OpenSim's DeGrooteFregly2016Muscle (ignore_tendon_compliance false,
+    explicit normalised-tendon-force state) equilibrated by Model.equilibrateMuscles at rest,
+    against fesmsk's MuscleLayer(tendon='compliant').equilibrium_tendon_force, within 1e-4
+    relative (issue 22); and the tendon-force rate of both at the same state off
+    equilibrium (joint speeds, F~_T = 0.97 x equilibrium) to 1e-6 relative."""
+    from fesmsk.muscles.layer import MuscleLayer
+    am, path, names = exported_compliant
+    layer = MuscleLayer(am, muscles=names, tendon="compliant")
+    reqs, qs = _force_states(am, 5, 21)
+    ft_eq = [layer.equilibrium_tendon_force(q, a) for q, _, a in qs]
+    rates_req = [{**r, "tendon_force_norm": list(map(float, 0.97 * f))}
+                 for r, f in zip(reqs, ft_eq)]
+    out = _probe({"model": str(path), "equilibrium": {
+        "states": [{"q": r["q"], "activation": r["activation"]} for r in reqs],
+        "rates": rates_req}})
+    col = [out["muscle_names"].index(n) for n in layer.muscle_names]
+    worst_eq = worst_rate = 0.0
+    for (q, v, a), row, f, r_os in zip(qs, out["equilibrium"], ft_eq, out["rates"]):
+        f_os = np.array(row["tendon_force_norm"])[col]
+        assert np.all(f_os > 0.01)
+        worst_eq = max(worst_eq, np.max(np.abs(f_os - f) / f_os))
+        rate = layer.tendon_force_rate(q, v, a, 0.97 * f)
+        r_os = np.array(r_os)[col]
+        worst_rate = max(worst_rate, np.max(np.abs(r_os - rate) / np.max(np.abs(r_os))))
+    print(f"compliant tendon: equilibrium {worst_eq:.1e} relative, rate {worst_rate:.1e}")
+    assert worst_eq < 1e-4
+    assert worst_rate < 1e-6
 
 
 def test_opensim_inverse_dynamics_on_a_fesmsk_motion_gives_the_crank_torque(exported,

@@ -188,7 +188,7 @@ def _coordinate_path(bm, joint: str) -> tuple[str, float]:
     return f"/jointset/{joint}/{coord}", sign
 
 
-def _muscles(model, bm_body, muscles=None):
+def _muscles(model, bm_body, muscles=None, muscle_set="gait10dof18musc", tendon="rigid"):
     """The muscles of :class:`fesmsk.muscles.layer.MuscleLayer` on the unreduced body, as
     ``DeGrooteFregly2016Muscle`` with rigid tendons (fesmsk's default), fesmsk's scaled
     l_opt and l_ts, F_max, pennation and v_max, and its path points: fixed, conditional
@@ -197,7 +197,7 @@ def _muscles(model, bm_body, muscles=None):
     SimmSplines of the knee coordinate."""
     from fesmsk.muscles.layer import MuscleLayer  # noqa: PLC0415
     bm = bm_body.model
-    layer = MuscleLayer(bm_body, muscles=muscles)
+    layer = MuscleLayer(bm_body, muscle_set, muscles=muscles)
     geo = layer.geometry
     q0 = np.array(geo.q0, float)
     forces = _sub(_sub(model, "ForceSet", name="forceset"), "objects")
@@ -209,7 +209,9 @@ def _muscles(model, bm_body, muscles=None):
         _sub(mu, "tendon_slack_length", _f(layer.l_ts[i]))
         _sub(mu, "pennation_angle_at_optimal", _f(layer.alpha0[i]))
         _sub(mu, "max_contraction_velocity", _f(layer.v_max[i]))
-        _sub(mu, "ignore_tendon_compliance", "true")
+        _sub(mu, "ignore_tendon_compliance", "true" if tendon == "rigid" else "false")
+        if tendon == "compliant":
+            _sub(mu, "tendon_strain_at_one_norm_force", _f(layer.curve_constants.tendon_strain))
         gp = _sub(mu, "GeometryPath", name="path")
         pts = _sub(_sub(gp, "PathPointSet", name="pathpointset"), "objects")
         for k, pt in enumerate(path.points):
@@ -254,7 +256,8 @@ def _muscles(model, bm_body, muscles=None):
     return layer
 
 
-def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True) -> str:
+def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
+                   muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> str:
     """The .osim document (OpenSim 4 XML) of an assembled cycle model (see the module doc)."""
     if assembled.kind != "cycle":
         raise InputError("ergometer", assembled.kind, "cycle (the rowing export: not yet)")
@@ -339,16 +342,24 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True) -> str:
                              "(an assembly with locked ankles)")
         from fesmsk.ergometers.assembly import cycle_body  # noqa: PLC0415
         _muscles(model, cycle_body(assembled.table, assembled.geometry.pedal_offset_m)[0],
-                 None if muscles is True else muscles)
+                 None if muscles is True else muscles, muscle_set, tendon)
     ET.indent(doc, "\t")
     return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode")
 
 
-def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True) -> Path:
+def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True,
+               muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> Path:
     """Write :func:`cycle_osim_xml` to ``path`` atomically; the path written. ``muscles``:
-    True (every muscle of both legs), a list of ``'<muscle>_<side>'`` names, or False."""
+    True (every muscle of both legs), a list of ``'<muscle>_<side>'`` names, or False;
+    ``muscle_set``: a shipped set's name or a muscle-set YAML path (e.g. one written by
+    ``fesmsk model import-osim``); ``tendon``: ``'rigid'`` (``ignore_tendon_compliance``) or
+    ``'compliant'`` (OpenSim's explicit normalised-tendon-force state, as fesmsk's
+    ``MuscleLayer(tendon='compliant')``)."""
+    from fesmsk.errors import check_choice  # noqa: PLC0415
     from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415
-    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name, muscles) + "\n")
+    check_choice("tendon", tendon, ("rigid", "compliant"))
+    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name, muscles, muscle_set,
+                                                        tendon) + "\n")
 
 
 def q_opensim(assembled, q) -> dict:

@@ -4,9 +4,19 @@ Every function takes numpy arrays/floats (vectorised, broadcasting) or CasADi SX
 returns the same kind, through :func:`fesmsk._backend.ops`. Sources and equation numbers are
 in each docstring; readings chosen where a printed equation is ambiguous are in
 docs/muscles.md.
+
+De Groote 2016 curves: two constant sets (:data:`CURVE_SETS`), chosen by the ``constants``
+argument. The default, ``"degroote2016-opensim"``, is OpenSim 4.6's DeGrooteFregly2016Muscle
+(the full-precision constants of De Groote's published code, refitted through f_L(1) = 1,
+f_V(0) = 1, f_V(−1) = 0, passive zero at l̃ = 0.2, tendon force 0 at slack length), so that
+fesmsk's muscle forces equal those of an exported .osim (tests/test_osim_export.py, 1e-6
+F_max); ``"degroote2016-paper"`` is the supplement's printed 3-decimal set (docs/opensim.md
+"Muscle force").
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -85,86 +95,147 @@ def anderson_torque_velocity_as_printed(omega, omega1, omega2):
 # De Groote et al. 2016 normalised Hill-type curves (OpenSim DeGrooteFregly2016Muscle)
 # ---------------------------------------------------------------------------------------------
 
-#: Active force-length Gaussians (b1, b2, b3, b4) per term: De Groote et al. 2016, Ann Biomed
-#: Eng 44:2922, supplementary eq. S2 (same constants in OpenSim's DeGrooteFregly2016Muscle).
-DEGROOTE_B = ((0.815, 1.055, 0.162, 0.063),
-              (0.433, 0.717, -0.030, 0.200),
-              (0.100, 1.000, 0.354, 0.000))
-#: Force-velocity d1..d4 (eq. S4); velocity normalised by v_max = 10 l_opt per second.
-DEGROOTE_D = (-0.318, -8.149, -0.374, 0.886)
-DEGROOTE_KPE, DEGROOTE_E0 = 4.0, 0.6              # passive force-length (eq. S3)
-DEGROOTE_TENDON_C = (0.200, 0.995, 0.250)         # tendon c1, c2, c3 (eq. S1)
-DEGROOTE_TENDON_STRAIN = 0.049                    # strain at one normalised force
+
+@dataclass(frozen=True)
+class DeGrooteConstants:
+    """One set of constants of the De Groote et al. 2016 curves (supplementary eq. S1-S4).
+
+    ``b``: active force-length Gaussians (b1, b2, b3, b4) per term (S2); ``d``: force-velocity
+    d1..d4 (S4); ``kpe``, ``e0``: passive force-length shape and strain at one normalised force
+    (S3), ``passive_zero``: the normalised fibre length where the passive force is 0 (1 in the
+    paper, 0.2 in OpenSim); ``tendon_c``: tendon c1, c2, c3 (S1); ``tendon_strain``: the
+    tendon strain at one normalised force, which fixes kT.
+    """
+
+    name: str
+    b: tuple
+    d: tuple
+    kpe: float
+    e0: float
+    passive_zero: float
+    tendon_c: tuple
+    tendon_strain: float
+    source: str
 
 
-def active_force_length(l_norm):
+#: fesmsk's default: the constants of OpenSim 4.6's DeGrooteFregly2016Muscle
+#: (DeGrooteFregly2016Muscle.h). The b are the full-precision values of De Groote's published
+#: code (simtk.org/projects/optcntrlmuscle) with b11 set so that f_L(1) = 1; d1 and d4 are
+#: solved so that f_V(-1) = 0 and f_V(0) = 1; the passive curve's zero is shifted to
+#: l~ = 0.2 (so no negative force in [0.2, 1.8]); the tendon has c2 = 1, c3 = 0.2 (force 0
+#: at slack length) and kT from the strain 0.049 at one normalised force.
+DEGROOTE_OPENSIM = DeGrooteConstants(
+    name="degroote2016-opensim",
+    b=((0.8150671134243542, 1.055033428970575, 0.162384573599574, 0.063303448465465),
+       (0.433004984392647, 0.716775413397760, -0.029947116970696, 0.200356847296188),
+       (0.1, 1.0, 0.353553390593274, 0.0)),
+    d=(-0.3211346127989808, -8.149, -0.374, 0.8825327733249912),
+    kpe=4.0, e0=0.6, passive_zero=0.2,
+    tendon_c=(0.200, 1.0, 0.200), tendon_strain=0.049,
+    source="OpenSim 4.6 DeGrooteFregly2016Muscle.h (De Groote's optcntrlmuscle code; b11, "
+           "d1, d4 refitted so f_L(1) = 1, f_V(-1) = 0, f_V(0) = 1; passive zero at 0.2)")
+#: The supplement's printed 3-decimal constants (De Groote et al. 2016, Ann Biomed Eng
+#: 44:2922, supplementary eq. S1-S4): f_L(1) = 0.9993, f_V(0) = 1.0023, f_V(-1) = 0.0121,
+#: passive 0 at l~ = 1 (negative below), tendon c2 = 0.995, c3 = 0.25 (kT from the strain
+#: 0.049 as OpenSim, where the paper rounds kT to 35).
+DEGROOTE_PAPER = DeGrooteConstants(
+    name="degroote2016-paper",
+    b=((0.815, 1.055, 0.162, 0.063), (0.433, 0.717, -0.030, 0.200), (0.100, 1.000, 0.354, 0.000)),
+    d=(-0.318, -8.149, -0.374, 0.886),
+    kpe=4.0, e0=0.6, passive_zero=1.0,
+    tendon_c=(0.200, 0.995, 0.250), tendon_strain=0.049,
+    source="De Groote et al. 2016 supplementary eq. S1-S4, 3-decimal constants as printed")
+CURVE_SETS = {c.name: c for c in (DEGROOTE_OPENSIM, DEGROOTE_PAPER)}
+DEFAULT_CURVES = DEGROOTE_OPENSIM.name
+
+
+def curve_constants(constants=DEFAULT_CURVES) -> DeGrooteConstants:
+    """The :class:`DeGrooteConstants` of a set name (:data:`CURVE_SETS`) or the set itself."""
+    if isinstance(constants, DeGrooteConstants):
+        return constants
+    if constants not in CURVE_SETS:
+        raise InputError("curve_constants", constants, f"one of {', '.join(CURVE_SETS)}")
+    return CURVE_SETS[constants]
+
+
+def active_force_length(l_norm, constants=DEFAULT_CURVES):
     """De Groote 2016 active force-length: Σ_i b1 exp(−½ (l̃ − b2)² / (b3 + b4 l̃)²) (S2).
 
-    ``l_norm`` = fibre length / optimal fibre length. f(1) = 0.9993 (not exactly 1).
+    ``l_norm`` = fibre length / optimal fibre length. f(1) = 1 with the default (OpenSim)
+    constants, 0.9993 with ``constants="degroote2016-paper"``.
     """
     xp = ops(l_norm)
     out = 0.0 * l_norm
-    for b1, b2, b3, b4 in DEGROOTE_B:
+    for b1, b2, b3, b4 in curve_constants(constants).b:
         out = out + b1 * xp.exp(-0.5 * (l_norm - b2) ** 2 / (b3 + b4 * l_norm) ** 2)
     return out
 
 
-def force_velocity(v_norm):
+def force_velocity(v_norm, constants=DEFAULT_CURVES):
     """De Groote 2016 force-velocity d1 ln(d2 ṽ + d3 + sqrt((d2 ṽ + d3)² + 1)) + d4 (S4).
 
     ``v_norm`` = fibre velocity / v_max, positive when lengthening (OpenSim sign), domain
-    [−1, 1]: f(0) = 1.0023, f(−1) = 0.0121, f(1) = 1.789.
+    [−1, 1]. Default (OpenSim) constants: f(0) = 1, f(−1) = 0, f(1) = 1.794; paper constants:
+    f(0) = 1.0023, f(−1) = 0.0121, f(1) = 1.789.
     """
     xp = ops(v_norm)
-    d1, d2, d3, d4 = DEGROOTE_D
+    d1, d2, d3, d4 = curve_constants(constants).d
     x = d2 * v_norm + d3
     return d1 * xp.log(x + xp.sqrt(x * x + 1.0)) + d4
 
 
-def force_velocity_inverse(f_v):
+def force_velocity_inverse(f_v, constants=DEFAULT_CURVES):
     """Inverse of :func:`force_velocity`: ṽ = (sinh((f − d4)/d1) − d3)/d2.
 
     (The supplementary material omits the −d3; OpenSim's implementation has it.)
     """
     xp = ops(f_v)
-    d1, d2, d3, d4 = DEGROOTE_D
+    d1, d2, d3, d4 = curve_constants(constants).d
     return (xp.sinh((f_v - d4) / d1) - d3) / d2
 
 
-def passive_force_length(l_norm):
-    """De Groote 2016 passive force-length (exp(kPE (l̃ − 1)/e0) − 1)/(exp(kPE) − 1) (S3).
+def passive_force_length(l_norm, constants=DEFAULT_CURVES):
+    """De Groote 2016 passive force-length (S3), zero shifted to l̃0 as OpenSim does:
 
-    kPE = 4, e0 = 0.6: 0 at l̃ = 1, 1 at l̃ = 1.6; negative below l̃ = 1 as printed (OpenSim
-    shifts the zero to l̃ = 0.2 instead; here the paper's form, clip with fmax if needed).
+        f_PE = (exp(kPE (l̃ − 1)/e0) − c) / (exp(kPE) − c),  c = exp(kPE (l̃0 − 1)/e0)
+
+    kPE = 4, e0 = 0.6: 1 at l̃ = 1.6. Default (OpenSim) l̃0 = 0.2: 0 at 0.2, 0.0182 at l̃ = 1;
+    ``constants="degroote2016-paper"``: l̃0 = 1 (c = 1, the printed S3), 0 at l̃ = 1. Negative
+    below l̃0; clip with fmax if needed.
     """
     xp = ops(l_norm)
-    return ((xp.exp(DEGROOTE_KPE * (l_norm - 1.0) / DEGROOTE_E0) - 1.0)
-            / (np.exp(DEGROOTE_KPE) - 1.0))
+    k = curve_constants(constants)
+    c = np.exp(k.kpe * (k.passive_zero - 1.0) / k.e0)
+    return (xp.exp(k.kpe * (l_norm - 1.0) / k.e0) - c) / (np.exp(k.kpe) - c)
 
 
-def tendon_force_length(l_norm, strain_at_one_norm_force=DEGROOTE_TENDON_STRAIN):
+def tendon_force_length(l_norm, strain_at_one_norm_force=None, constants=DEFAULT_CURVES):
     """De Groote 2016 tendon force c1 exp(kT (l̃_T − c2)) − c3 (S1).
 
-    kT = ln((1 + c3)/c1)/(1 + ε0 − c2) as in OpenSim (33.94 for ε0 = 0.049), so that the force
-    is exactly 1 at strain ε0; the paper rounds kT to 35 (which gives 1.074 at 4.9 %).
-    ``l_norm`` = tendon length / tendon slack length.
+    kT = ln((1 + c3)/c1)/(1 + ε0 − c2) as in OpenSim, so that the force is exactly 1 at strain
+    ε0 (default: the set's 0.049; kT = 36.57 with the default constants, 33.94 with the
+    paper's c, where the paper rounds kT to 35). Default (OpenSim) c = (0.2, 1, 0.2): 0 at
+    slack length; paper c = (0.2, 0.995, 0.25): −0.013 there. ``l_norm`` = tendon length /
+    tendon slack length.
     """
-    xp = ops(l_norm, strain_at_one_norm_force)
-    c1, c2, c3 = DEGROOTE_TENDON_C
-    return c1 * xp.exp(tendon_kt(strain_at_one_norm_force) * (l_norm - c2)) - c3
+    xp = ops(l_norm)
+    c1, c2, c3 = curve_constants(constants).tendon_c
+    return c1 * xp.exp(tendon_kt(strain_at_one_norm_force, constants) * (l_norm - c2)) - c3
 
 
-def tendon_kt(strain_at_one_norm_force=DEGROOTE_TENDON_STRAIN):
-    """kT = ln((1 + c3)/c1)/(1 + ε0 − c2) of :func:`tendon_force_length` (33.94 for ε0 = 0.049)."""
-    c1, c2, c3 = DEGROOTE_TENDON_C
-    return np.log((1.0 + c3) / c1) / (1.0 + strain_at_one_norm_force - c2)
+def tendon_kt(strain_at_one_norm_force=None, constants=DEFAULT_CURVES):
+    """kT = ln((1 + c3)/c1)/(1 + ε0 − c2) of :func:`tendon_force_length`."""
+    k = curve_constants(constants)
+    c1, c2, c3 = k.tendon_c
+    eps = k.tendon_strain if strain_at_one_norm_force is None else strain_at_one_norm_force
+    return np.log((1.0 + c3) / c1) / (1.0 + eps - c2)
 
 
-def tendon_force_length_inverse(f_norm, strain_at_one_norm_force=DEGROOTE_TENDON_STRAIN):
+def tendon_force_length_inverse(f_norm, strain_at_one_norm_force=None, constants=DEFAULT_CURVES):
     """Inverse of :func:`tendon_force_length`: l̃_T = c2 + ln((F̃_T + c3)/c1)/kT."""
     xp = ops(f_norm)
-    c1, c2, c3 = DEGROOTE_TENDON_C
-    return c2 + xp.log((f_norm + c3) / c1) / tendon_kt(strain_at_one_norm_force)
+    c1, c2, c3 = curve_constants(constants).tendon_c
+    return c2 + xp.log((f_norm + c3) / c1) / tendon_kt(strain_at_one_norm_force, constants)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -124,10 +124,14 @@ class MuscleLayer(_CrankMixin):
     """
 
     def __init__(self, body_or_assembled, muscle_set="gait10dof18musc", activation_model=None,
-                 muscles=None, tendon: str = "rigid", numeric_backend: str = "pinocchio"):
+                 muscles=None, tendon: str = "rigid", numeric_backend: str = "pinocchio",
+                 curve_constants: str = curves.DEFAULT_CURVES):
         self.geometry = MuscleGeometry(body_or_assembled, muscle_set, muscles, numeric_backend)
         self.activation_model = activation_model
         self.tendon = check_choice("tendon", tendon, ("rigid", "compliant"))
+        #: the De Groote 2016 curve constants (:data:`fesmsk.muscles.curves.CURVE_SETS`;
+        #: default OpenSim's DeGrooteFregly2016Muscle constants)
+        self.curve_constants = curves.curve_constants(curve_constants)
         self.muscle_names = list(self.geometry.names)
         ms = self.geometry.muscle_set
         specs = [ms.lookup(m)[0].mtu for m in self.muscle_names]
@@ -245,10 +249,11 @@ class MuscleLayer(_CrankMixin):
         xp = ops(l_mt)
         f_max = self._params(l_mt)[0]
         l_n, v_n, cos_a = self.fibre_state(l_mt, v_mt)
-        active = activation * curves.active_force_length(l_n) * curves.force_velocity(v_n)
+        k = self.curve_constants
+        active = activation * curves.active_force_length(l_n, k) * curves.force_velocity(v_n, k)
         if not passive:
             return f_max * active * cos_a
-        f_pe = xp.fmax(curves.passive_force_length(l_n), 0.0)
+        f_pe = xp.fmax(curves.passive_force_length(l_n, k), 0.0)
         return f_max * (active + f_pe) * cos_a
 
     def muscle_forces(self, q, qdot, activation, tendon_force_norm=None, passive=True):
@@ -298,32 +303,37 @@ class MuscleLayer(_CrankMixin):
         l_mt, v_mt, _ = self._kinematics(q, qdot)
         xp = ops(l_mt, tendon_force_norm)
         _, l_opt, l_ts, _, vmax = self._params(l_mt)
-        c3, kt = curves.DEGROOTE_TENDON_C[2], curves.tendon_kt()
+        k = self.curve_constants
+        c3, kt = k.tendon_c[2], curves.tendon_kt(constants=k)
         ft = xp.fmax(tendon_force_norm, 0.0)
-        l_m, cos_a = self._fibre_length(l_mt, l_ts * curves.tendon_force_length_inverse(ft))
+        l_m, cos_a = self._fibre_length(l_mt, l_ts * curves.tendon_force_length_inverse(
+            ft, constants=k))
         l_n = l_m / l_opt
-        f_v = (ft / cos_a - xp.fmax(curves.passive_force_length(l_n), 0.0)) / \
-            xp.fmax(a * curves.active_force_length(l_n), _MIN_ACTIVE)
-        f_v = xp.clip(f_v, float(curves.force_velocity(-1.0)), float(curves.force_velocity(1.0)))
-        v_m = curves.force_velocity_inverse(f_v) * vmax * l_opt
+        f_v = (ft / cos_a - xp.fmax(curves.passive_force_length(l_n, k), 0.0)) / \
+            xp.fmax(a * curves.active_force_length(l_n, k), _MIN_ACTIVE)
+        f_v = xp.clip(f_v, float(curves.force_velocity(-1.0, k)),
+                      float(curves.force_velocity(1.0, k)))
+        v_m = curves.force_velocity_inverse(f_v, k) * vmax * l_opt
         rate = kt * (ft + c3) * (v_mt - v_m / cos_a) / l_ts
         return rate[0] if (not is_symbolic(rate) and np.ndim(q) == 1) else rate
 
     def equilibrium_tendon_force(self, q, activation, iterations: int = 60):
         """Isometric equilibrium F̃_T = (a f_L f_V(0) + f_PE) cos α, numpy bisection on F̃_T.
 
-        (De Groote's f_V(0) = 1.0023, so that :meth:`tendon_force_rate` is 0 there.)
+        (f_V(0) of the layer's constants: 1 for OpenSim's, 1.0023 for the paper's, so that
+        :meth:`tendon_force_rate` is 0 there.)
         """
         a = self._activation(activation, q)
+        k = self.curve_constants
         l_mt, _, _ = self._kinematics(q, np.zeros(self.nv))
         lo, hi = np.zeros_like(l_mt), np.full_like(l_mt, 2.0)
 
         def residual(ft):
-            l_m, cos_a = self._fibre_length(l_mt, self.l_ts
-                                            * curves.tendon_force_length_inverse(ft))
+            l_m, cos_a = self._fibre_length(l_mt, self.l_ts * curves.tendon_force_length_inverse(
+                ft, constants=k))
             l_n = l_m / self.l_opt
-            fm = (a * curves.active_force_length(l_n) * curves.force_velocity(0.0)
-                  + np.maximum(curves.passive_force_length(l_n), 0))
+            fm = (a * curves.active_force_length(l_n, k) * curves.force_velocity(0.0, k)
+                  + np.maximum(curves.passive_force_length(l_n, k), 0))
             return ft - fm * cos_a            # increasing in ft
         for _ in range(iterations):
             mid = 0.5 * (lo + hi)
