@@ -123,3 +123,51 @@ def test_cli_import_writes_a_muscle_set_and_body_fesmsk_uses(tmp_path):
     Q = geo.q_from_angles("r", 0.3, np.radians(60.0), 0.0)
     r = geo.moment_arms(Q)[0, 0, geo.coordinates.index("knee_flexion_r")]
     assert -0.06 < r < -0.03          # knee extensor, 3-6 cm (Delp 1990 range)
+
+
+def _muscles_xml(path):
+    """{muscle: (parameters, [(point tag, name, every number of the point)])} of a .osim."""
+    import xml.etree.ElementTree as ET
+    keys = ("max_isometric_force", "optimal_fiber_length", "tendon_slack_length",
+            "pennation_angle_at_optimal", "max_contraction_velocity")
+    out = {}
+    for m in ET.parse(path).getroot().iter("DeGrooteFregly2016Muscle"):
+        pts = []
+        for pt in m.find("GeometryPath").find("PathPointSet").find("objects"):
+            nums = [float(v) for el in pt.iter() if el.tag in ("location", "x", "y", "range")
+                    for v in el.text.split()]
+            socks = [el.text for el in pt.iter() if el.tag.startswith("socket_")]
+            pts.append((pt.tag, pt.get("name"), socks, np.array(nums)))
+        out[m.get("name")] = (np.array([float(m.findtext(k)) for k in keys]), pts)
+    return out
+
+
+def test_export_import_export_gives_the_same_muscles(tmp_path):
+    """fesmsk's own export read back by `fesmsk model import-osim` and exported again: every
+    muscle's F_max, l_opt, l_ts, pennation and v_max (relative; absolute for a zero
+    pennation) and every path point (fixed,
+    conditional with its range, moving with its spline samples; m or rad) equal the first
+    export to 1e-9 (issue 22). The reference is the first export's XML itself."""
+    from fesmsk.cli import main
+    from fesmsk.ergometers.assembly import build_cycle_model
+    from fesmsk.ergometers.seats import default_cycle_geometry
+    from fesmsk.io.osim_export import write_osim
+    t = segment_table(Subject(height_m=1.70, mass_kg=64.0, sex="male"))
+    am = build_cycle_model(t, default_cycle_geometry(t))
+    first = write_osim(am, tmp_path / "subject.osim")
+    assert main(["model", "import-osim", str(first), "--out", str(tmp_path / "imp")]) == 0
+    second = write_osim(am, tmp_path / "again.osim",
+                        muscle_set=str(tmp_path / "imp" / "muscles.yaml"))
+    a, b = _muscles_xml(first), _muscles_xml(second)
+    assert list(a) == list(b) and len(a) == 18
+    worst_par = worst_pt = 0.0
+    for name in a:
+        scale = np.where(a[name][0] == 0.0, 1.0, np.abs(a[name][0]))   # pennation 0: absolute
+        worst_par = max(worst_par, float(np.max(np.abs(a[name][0] - b[name][0]) / scale)))
+        assert [p[:3] for p in a[name][1]] == [p[:3] for p in b[name][1]], name
+        for p, q in zip(a[name][1], b[name][1]):
+            worst_pt = max(worst_pt, float(np.max(np.abs(p[3] - q[3]))))
+    kinds = {p[0] for m in a.values() for p in m[1]}
+    assert kinds == {"PathPoint", "ConditionalPathPoint", "MovingPathPoint"}
+    print(f"round trip: parameters {worst_par:.1e} relative, path points {worst_pt:.1e} m")
+    assert worst_par < 1e-9 and worst_pt < 1e-9

@@ -15,6 +15,8 @@ Conventions applied by the loader, so that nothing downstream sees OpenSim's sig
   spline (not-a-knot ends; SIMM's own end conditions differ only in the end intervals),
   sampled on the range used by fesmsk (knee flexion -10..120 deg) and fitted; the largest
   deviation from the spline is kept in ``max_fit_error_m`` (< 0.6 mm for gait10dof18musc);
+  a ``knee_flexion_polynomial`` block (``x_m``, ``y_m`` coefficients of knee flexion) gives
+  the polynomials themselves (the import of a fesmsk export, fesmsk.io.osim_import);
 - muscles are addressed as ``'<muscle>_<side>'`` with side ``r`` or ``l``; the left side is
   the right one mirrored in z. Names are matched exactly, never by substring.
 """
@@ -191,8 +193,23 @@ def _fit_spline(knots_os, values, sign, where):
     return c, float(np.max(np.abs(np.polyval(c, grid) - spline(grid))))
 
 
+def _given_polynomial(raw: dict, where: str):
+    """(x, y coefficients, range) of a ``knee_flexion_polynomial`` block: coefficients of the
+    fesmsk coordinate given as they are (highest power first; written by the import of a
+    fesmsk export, whose knee-dependent points are not SimmSpline fits)."""
+    poly = raw["knee_flexion_polynomial"]
+    cx, cy = (tuple(float(v) for v in poly[k]) for k in ("x_m", "y_m"))
+    if not cx or not cy:
+        raise InputError(f"{where}.knee_flexion_polynomial", poly, "x_m and y_m coefficients")
+    rng = tuple(float(v) for v in poly.get("range_rad", MOVING_FIT_RANGE_RAD))
+    return cx, cy, rng, float(poly.get("max_fit_error_m", 0.0))
+
+
 def _fit_moving(raw: dict, where: str) -> MovingLocation:
     coord, sign = _coordinate(raw["coordinate"], where)
+    if "knee_flexion_polynomial" in raw:
+        cx, cy, rng, err = _given_polynomial(raw, where)
+        return MovingLocation(coord, cx, cy, float(raw["z_m"]), rng, err)
     cx, ex = _fit_spline(raw["knots_rad"], raw["x_m"], sign, f"{where}.x_m")
     cy, ey = _fit_spline(raw["knots_rad"], raw["y_m"], sign, f"{where}.y_m")
     return MovingLocation(coord, tuple(map(float, cx)), tuple(map(float, cy)), float(raw["z_m"]),
@@ -203,6 +220,9 @@ def _knee_translation(raw: dict | None, femur_length_m: float, where: str):
     if raw is None:
         return None
     coord, sign = _coordinate(raw["coordinate"], where)
+    if "knee_flexion_polynomial" in raw:          # the offset from (0, -femur_length) itself
+        cx, cy, rng, err = _given_polynomial(raw, where)
+        return KneeTranslation(coord, cx, cy, rng, err)
     cx, ex = _fit_spline(raw["x_knots_rad"], raw["x_m"], sign, f"{where}.x_m")
     cy, ey = _fit_spline(raw["y_knots_rad"], raw["y_m"], sign, f"{where}.y_m")
     cy[-1] += femur_length_m
