@@ -90,16 +90,48 @@ def test_mass_matrix_and_inverse_dynamics_equal_pinocchio(exported):
         assert np.max(np.abs(tau_os - tau_pin)) <= 1e-8 * np.max(np.abs(tau_pin))
 
 
-def test_the_pedal_constraints_hold_where_fesmsk_closes_the_loops(exported):
-    """OpenSim's PointConstraint points, placed by OpenSim's kinematics at fesmsk's
-    closed-form loop coordinates (q_from_reduced), coincide: the same loops, built twice."""
+def _closure_points(path):
+    """[[body, point], ...] of the pedal closures read from the file: follower (foot) then
+    line (crank) point of each PointOnLineConstraint."""
     import xml.etree.ElementTree as ET
+    pts = []
+    for pc in ET.parse(path).getroot().iter("PointOnLineConstraint"):
+        for body, point in (("socket_follower_body", "point_on_follower"),
+                            ("socket_line_body", "point_on_line")):
+            pts.append([pc.find(body).text, [float(x) for x in pc.find(point).text.split()]])
+    return pts
+
+
+def test_opensims_assembler_closes_the_planar_loops_from_a_perturbed_start(exported):
+    """OpenSim's assembler (Model.assemble, accuracy 1e-10), the crank locked and every leg
+    coordinate started 0.05-0.1 rad off fesmsk's closed-form loop configuration: with the
+    planar closures (PointOnLineConstraint, two rows per loop) it reaches the loop, the pedal
+    points coinciding in the plane to < 1e-6 m (issue 22; with PointConstraints it stopped
+    ~1 mm off), and the coordinates are fesmsk's q_from_reduced."""
     am, path = exported
-    pts = []                 # the constraints' own bodies and points, read from the file
-    for pc in ET.parse(path).getroot().iter("PointConstraint"):
-        for k in ("1", "2"):
-            pts.append([pc.find(f"socket_body_{k}").text,
-                        [float(x) for x in pc.find(f"location_body_{k}").text.split()]])
+    pts = _closure_points(path)
+    rng = np.random.default_rng(3)
+    worst_gap = worst_q = 0.0
+    for phi in (0.4, 2.2, 3.9):
+        coords = _coords(am, am.q_from_reduced(phi))
+        guess = {k: v + rng.choice([-1, 1]) * rng.uniform(0.05, 0.1)
+                 for k, v in coords.items() if k != "crank" and not k.startswith("ankle")}
+        out = _probe({"model": str(path), "assemble": {"crank": float(phi)}, "guess": guess,
+                      "accuracy": 1e-10, "points": pts})
+        P = np.array(out["points"])
+        worst_gap = max(worst_gap, np.max(np.abs(P[0, :2] - P[1, :2])),
+                        np.max(np.abs(P[2, :2] - P[3, :2])))
+        worst_q = max(worst_q, max(abs(out["assembled"][c] - v) for c, v in coords.items()))
+    print(f"assembly from a perturbed start: loop gap {worst_gap:.1e} m, coordinates "
+          f"{worst_q:.1e} rad from fesmsk's")
+    assert worst_gap < 1e-6 and worst_q < 1e-5
+
+
+def test_the_pedal_constraints_hold_where_fesmsk_closes_the_loops(exported):
+    """OpenSim's closure points, placed by OpenSim's kinematics at fesmsk's closed-form loop
+    coordinates (q_from_reduced), coincide: the same loops, built twice."""
+    am, path = exported
+    pts = _closure_points(path)
     assert len(pts) == 4 and pts[0][0].endswith("foot_r") and pts[1][0].endswith("crank")
     for phi in (0.0, 0.7, 2.5, 4.4):
         q = am.q_from_reduced(phi)

@@ -20,8 +20,9 @@ body by body, from the Pinocchio model of :func:`fesmsk.ergometers.assembly.buil
   (:data:`fesmsk.io.opensim.OPENSIM_COORDINATES`): ``hip_flexion_r`` with fesmsk's sign;
   ``knee_angle_r`` = −knee flexion, OpenSim's gait-model convention, so its axis is the
   negated fesmsk axis; ``crank``. Ranges are fesmsk's joint limits;
-* each pedal–foot loop becomes a ``PointConstraint`` between the foot's pedal point and the
-  crank's pedal point (the same points as fesmsk's loop closures);
+* each pedal–foot loop becomes a ``PointOnLineConstraint``: the foot's pedal point on the line
+  through the crank's pedal point along the crank axis (the same points as fesmsk's loop
+  closures; the two in-plane rows only, so OpenSim's assembler converges);
 * the muscles of :class:`fesmsk.muscles.layer.MuscleLayer` (gait10dof18musc, both legs)
   become ``DeGrooteFregly2016Muscle`` with a rigid tendon, fesmsk's F_max, scaled l_opt and
   l_ts, pennation and v_max, and fesmsk's path points (fixed, conditional and, where the
@@ -331,11 +332,17 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
         else:
             fa = m.frames[m.getFrameId(lp.frame_a)]
             body_a = names[fa.parentJoint]
-        pc = _sub(cons, "PointConstraint", name=f"{lp.name}_closure")
-        _sub(pc, "socket_body_1", f"/bodyset/{body_a}")
-        _sub(pc, "socket_body_2", f"/bodyset/{names[fb.parentJoint]}")
-        _sub(pc, "location_body_1", _f(fa.placement.translation))
-        _sub(pc, "location_body_2", _f(fb.placement.translation))
+        # planar closure: the foot's pedal point on the line through the crank's pedal point
+        # along the crank axis (the normal of the plane of motion): the two in-plane rows of
+        # the loop only (a PointConstraint's third, out-of-plane row is redundant in the
+        # planar model and stops OpenSim's assembler about 1 mm off the loop)
+        crank_axis = _axis(m.joints[fb.parentJoint])
+        pc = _sub(cons, "PointOnLineConstraint", name=f"{lp.name}_closure")
+        _sub(pc, "socket_line_body", f"/bodyset/{names[fb.parentJoint]}")
+        _sub(pc, "socket_follower_body", f"/bodyset/{body_a}")
+        _sub(pc, "line_direction_vec", _f(crank_axis))
+        _sub(pc, "point_on_line", _f(fb.placement.translation))
+        _sub(pc, "point_on_follower", _f(fa.placement.translation))
     if muscles:
         if bm is None:
             raise InputError("muscles", True, "the muscle export needs the feet as bodies "
