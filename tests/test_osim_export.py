@@ -175,13 +175,21 @@ def test_cli_export_and_a_fesmsk_motion_play_on_the_model(tmp_path):
     assert res["constraints"] == 2
 
 
-def test_rowing_export_is_refused_clearly():
-    from fesmsk.errors import InputError
-    from fesmsk.ergometers.rowing import RowingGeometry
-    from fesmsk.studies.specs import ModelBuild, SubjectSpec
-    with pytest.raises(InputError, match="rowing export is not written yet"):
-        ModelBuild(subject=SubjectSpec(height_m=1.7, mass_kg=65, sex="male"),
-                   rowing=RowingGeometry(), osim=True)
+def test_cli_rowing_export_loads_in_opensim(tmp_path):
+    """`fesmsk model export-osim --ergometer rowing` (formerly refused) writes a model OpenSim
+    loads and initialises, with the seat and handle sliders and the 2 foot welds (the
+    dynamics checks: tests/test_osim_rowing.py)."""
+    import xml.etree.ElementTree as ET
+
+    from fesmsk.cli import main
+    out = tmp_path / "row"
+    assert main(["model", "export-osim", "--height-m", "1.80", "--mass-kg", "75", "--sex",
+                 "male", "--ergometer", "rowing", "--seat-min-m", "0.35",
+                 "--seat-max-m", "0.75", "--out", str(out)]) == 0
+    root = ET.parse(out / "subject.osim").getroot()
+    assert {j.get("name") for j in root.iter("SliderJoint")} == {"seat_slide", "handle_slide"}
+    res = _probe({"model": str(out / "subject.osim")})
+    assert res["constraints"] == 2 and "seatToBase" in res["coordinates"]
 
 
 def test_passive_forward_simulation_equals_fesmsk_reduced_dynamics(exported):

@@ -57,16 +57,19 @@ def register(subparsers) -> None:
         r.add_argument(flag, dest=dest, type=float, default=None,
                        help=f"{text} (default: RowingGeometry's)")
     b.add_argument("--osim", action="store_true",
-                   help="also write subject.osim, the OpenSim 4 model (cycle; docs/opensim.md)")
+                   help="also write subject.osim, the OpenSim 4 model (cycle or rowing; "
+                        "docs/opensim.md)")
     b.add_argument("--out", required=True, help="output folder")
     b.set_defaults(func=run_build)
-    x = sub.add_parser("export-osim", parents=[], help="the subject on the cycle as an "
-                       "OpenSim 4 model (subject.osim + the model build files)",
+    x = sub.add_parser("export-osim", parents=[], help="the subject on the ergometer as "
+                       "an OpenSim 4 model (subject.osim + the model build files)",
                        description="`fesmsk model build --osim`: the same subject and "
                                    "ergometer flags; writes DIR/subject.osim (bodies with "
                                    "fesmsk's masses and inertias, hip and knee joints with "
-                                   "their ranges, the crank, the pedal closures as "
-                                   "PointConstraints, the muscles as DeGrooteFregly2016Muscle "
+                                   "their ranges, the crank and the pedal closures as "
+                                   "PointOnLineConstraints, or the rowing seat and handle "
+                                   "sliders and the foot welds; the muscles as "
+                                   "DeGrooteFregly2016Muscle "
                                    "with fesmsk's path points; coordinate names = the .mot "
                                    "columns) besides the model build files (docs/opensim.md).",
                        formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -77,8 +80,9 @@ def register(subparsers) -> None:
     x.set_defaults(func=run_build, osim=True)
     im = sub.add_parser("import-osim", help="an OpenSim leg model as a fesmsk muscle set and "
                         "subject body (planar-leg subset)",
-                        description="Read FILE.osim (OpenSim 4; gait-model body and joint "
-                                    "names: pelvis, femur_r, tibia_r, calcn_r; hip_r, knee_r, "
+                        description="Read FILE.osim (OpenSim 4; fesmsk's own exports, or "
+                                    "gait-model body and joint names: pelvis, femur_r, "
+                                    "tibia_r, calcn_r; hip_r, knee_r, "
                                     "ankle_r, subtalar_r) and write DIR/muscles.yaml (a fesmsk "
                                     "muscle set: Millard, Thelen and DeGrooteFregly muscles "
                                     "with path, conditional and moving points), "

@@ -356,7 +356,9 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
 
 def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True,
                muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> Path:
-    """Write :func:`cycle_osim_xml` to ``path`` atomically; the path written. ``muscles``:
+    """Write :func:`cycle_osim_xml` (or, for a rowing assembly,
+    :func:`fesmsk.io.osim_rowing.rowing_osim_xml`) to ``path`` atomically; the path written.
+    ``muscles``:
     True (every muscle of both legs), a list of ``'<muscle>_<side>'`` names, or False;
     ``muscle_set``: a shipped set's name or a muscle-set YAML path (e.g. one written by
     ``fesmsk model import-osim``); ``tendon``: ``'rigid'`` (``ignore_tendon_compliance``) or
@@ -365,8 +367,12 @@ def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True,
     from fesmsk.errors import check_choice  # noqa: PLC0415
     from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415
     check_choice("tendon", tendon, ("rigid", "compliant"))
-    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name, muscles, muscle_set,
-                                                        tendon) + "\n")
+    if assembled.kind == "rowing":
+        from fesmsk.io.osim_rowing import rowing_osim_xml  # noqa: PLC0415
+        xml = rowing_osim_xml(assembled, name, muscles, muscle_set, tendon)
+    else:
+        xml = cycle_osim_xml(assembled, name, muscles, muscle_set, tendon)
+    return atomic_write_text(Path(path), xml + "\n")
 
 
 def q_opensim(assembled, q) -> dict:

@@ -37,9 +37,11 @@ class ModelResult:
             png = plot_rowing(self.table, self.geometry, out / "stick.png")
         extra = ()
         if self.spec.osim:
-            from fesmsk.ergometers.assembly import build_cycle_model  # noqa: PLC0415
+            from fesmsk.ergometers.assembly import (build_cycle_model,  # noqa: PLC0415
+                                                    build_rowing_model)
             from fesmsk.io.osim_export import write_osim  # noqa: PLC0415
-            am = build_cycle_model(self.table, self.geometry)
+            am = (build_cycle_model if kind == "cycle" else build_rowing_model)(self.table,
+                                                                               self.geometry)
             extra = (write_osim(am, out / "subject.osim", name=f"fesmsk_{name}"),)
         write_spec(out / SPEC_FILE, self.spec)
         self.paths = (urdf, out / "model.json", png, *extra)

@@ -848,15 +848,12 @@ class ModelBuild:
     subject: SubjectSpec
     cycle: CycleGeometry | None = None
     rowing: RowingGeometry | None = None
-    #: also write subject.osim, the OpenSim 4 model (:mod:`fesmsk.io.osim_export`; cycle)
+    #: also write subject.osim, the OpenSim 4 model (:mod:`fesmsk.io.osim_export`)
     osim: bool = False
 
     def __post_init__(self):
         if (self.cycle is None) == (self.rowing is None):
             raise InputError("cycle/rowing", None, "exactly one ergometer geometry")
-        if self.osim and self.rowing is not None:
-            raise InputError("osim", True, "the OpenSim export covers the cycle ergometer; "
-                             "the rowing export is not written yet")
         if self.subject.identified is not None:
             raise InputError("subject.identified", "params.json", "model build takes "
                              "anthropometry (height, mass, sex, measured lengths)")
