@@ -413,3 +413,51 @@ def test_opensim_inverse_dynamics_on_a_fesmsk_motion_gives_the_crank_torque(expo
     err = np.max(np.abs(crank_os - crank_fes)) / np.ptp(crank_fes)
     print(f"inverse dynamics on the motion: crank torque within {err:.2e} of its range")
     assert err < 0.02
+
+
+def test_opensim_inverse_dynamics_on_a_fesmsk_optimise_motion(tmp_path):
+    """`fesmsk optimise` (0.3 s horizon) writes motion.mot; OpenSim reads it (Storage, GCV
+    splines as its ID tool) and its inverse dynamics, mapped onto the crank (Jᵀτ), equals
+    fesmsk's reduced multibody dynamics M_red φ̈ + h_red on the OCP's own states (φ and the
+    cadence state of trajectory.csv, φ̈ by central differences of the cadence) within 2 % of
+    the range (issue 22). The model is rebuilt from the subject and the default seat; the
+    .mot's leg angles equal its closed-form loop angles (the same geometry)."""
+    import csv
+
+    from fesmsk.cli import main
+    from fesmsk.ergometers.dynamics import ReducedCycleDynamics
+    out = tmp_path / "opt"
+    assert main(["optimise", "--height-m", "1.75", "--mass-kg", "70", "--sex", "male",
+                 "--duration-s", "0.3", "--out", str(out)]) == 0
+    rows = list(csv.DictReader((out / "trajectory.csv").open()))
+    t, phi, w = (np.array([float(r[k]) for r in rows])
+                 for k in ("time_s", "crank_rad", "cadence_rad_s"))
+    table = segment_table(Subject(1.75, 70.0, "male"))
+    am = build_cycle_model(table, default_cycle_geometry(table))
+    q = am.q_from_reduced(phi[-1])
+    mot = np.loadtxt(out / "motion.mot", skiprows=7)
+    labels = (out / "motion.mot").read_text().splitlines()[6].split("\t")
+    assert mot[-1, labels.index("knee_angle_r")] == pytest.approx(
+        -np.degrees(q[am.joint_q_index("knee_flexion_r")]), abs=1e-6)
+    path = write_osim(am, tmp_path / "subject.osim", muscles=False)
+    ts = t[2:-2]                                    # away from the spline ends
+    res = _probe({"model": str(path), "inverse_dynamics": {"motion": str(out / "motion.mot"),
+                                                          "times": ts.tolist()}})
+    m = am.model
+    by_name = {coordinate_name(m.names[j])[0]: j for j in range(1, m.njoints)}
+    rd = ReducedCycleDynamics(am)
+    M_red, h_red = rd.M(), rd.h()
+    acc = np.gradient(w, t)
+    crank_os, crank_fes = [], []
+    for k, tau in zip(range(2, t.size - 2), res["inverse_dynamics"]):
+        v = np.zeros(m.nv)
+        for n, val in zip(res["coordinates"], tau):
+            if n in by_name:
+                v[m.joints[by_name[n]].idx_v] = coordinate_name(m.names[by_name[n]])[1] * val
+        crank_os.append(float(am.dq_dx(phi[k]) @ v))
+        crank_fes.append(float(M_red(phi[k])) * acc[k] + float(h_red(phi[k], w[k])))
+    crank_os, crank_fes = np.array(crank_os), np.array(crank_fes)
+    err = np.max(np.abs(crank_os - crank_fes)) / np.ptp(crank_fes)
+    print(f"inverse dynamics on the optimise motion: {err:.2e} of the crank-torque range "
+          f"({np.ptp(crank_fes):.2f} N m)")
+    assert err < 0.02
