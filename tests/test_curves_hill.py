@@ -7,7 +7,6 @@ import pytest
 from fesmsk.errors import InputError
 from fesmsk.muscles import curves as C
 
-
 PAPER = "degroote2016-paper"
 
 
