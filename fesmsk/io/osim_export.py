@@ -20,8 +20,9 @@ body by body, from the Pinocchio model of :func:`fesmsk.ergometers.assembly.buil
   (:data:`fesmsk.io.opensim.OPENSIM_COORDINATES`): ``hip_flexion_r`` with fesmsk's sign;
   ``knee_angle_r`` = −knee flexion, OpenSim's gait-model convention, so its axis is the
   negated fesmsk axis; ``crank``. Ranges are fesmsk's joint limits;
-* each pedal–foot loop becomes a ``PointConstraint`` between the foot's pedal point and the
-  crank's pedal point (the same points as fesmsk's loop closures);
+* each pedal–foot loop becomes a ``PointOnLineConstraint``: the foot's pedal point on the line
+  through the crank's pedal point along the crank axis (the same points as fesmsk's loop
+  closures; the two in-plane rows only, so OpenSim's assembler converges);
 * the muscles of :class:`fesmsk.muscles.layer.MuscleLayer` (gait10dof18musc, both legs)
   become ``DeGrooteFregly2016Muscle`` with a rigid tendon, fesmsk's F_max, scaled l_opt and
   l_ts, pennation and v_max, and fesmsk's path points (fixed, conditional and, where the
@@ -188,7 +189,7 @@ def _coordinate_path(bm, joint: str) -> tuple[str, float]:
     return f"/jointset/{joint}/{coord}", sign
 
 
-def _muscles(model, bm_body, muscles=None):
+def _muscles(model, bm_body, muscles=None, muscle_set="gait10dof18musc", tendon="rigid"):
     """The muscles of :class:`fesmsk.muscles.layer.MuscleLayer` on the unreduced body, as
     ``DeGrooteFregly2016Muscle`` with rigid tendons (fesmsk's default), fesmsk's scaled
     l_opt and l_ts, F_max, pennation and v_max, and its path points: fixed, conditional
@@ -197,7 +198,7 @@ def _muscles(model, bm_body, muscles=None):
     SimmSplines of the knee coordinate."""
     from fesmsk.muscles.layer import MuscleLayer  # noqa: PLC0415
     bm = bm_body.model
-    layer = MuscleLayer(bm_body, muscles=muscles)
+    layer = MuscleLayer(bm_body, muscle_set, muscles=muscles)
     geo = layer.geometry
     q0 = np.array(geo.q0, float)
     forces = _sub(_sub(model, "ForceSet", name="forceset"), "objects")
@@ -209,7 +210,9 @@ def _muscles(model, bm_body, muscles=None):
         _sub(mu, "tendon_slack_length", _f(layer.l_ts[i]))
         _sub(mu, "pennation_angle_at_optimal", _f(layer.alpha0[i]))
         _sub(mu, "max_contraction_velocity", _f(layer.v_max[i]))
-        _sub(mu, "ignore_tendon_compliance", "true")
+        _sub(mu, "ignore_tendon_compliance", "true" if tendon == "rigid" else "false")
+        if tendon == "compliant":
+            _sub(mu, "tendon_strain_at_one_norm_force", _f(layer.curve_constants.tendon_strain))
         gp = _sub(mu, "GeometryPath", name="path")
         pts = _sub(_sub(gp, "PathPointSet", name="pathpointset"), "objects")
         for k, pt in enumerate(path.points):
@@ -254,7 +257,8 @@ def _muscles(model, bm_body, muscles=None):
     return layer
 
 
-def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True) -> str:
+def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
+                   muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> str:
     """The .osim document (OpenSim 4 XML) of an assembled cycle model (see the module doc)."""
     if assembled.kind != "cycle":
         raise InputError("ergometer", assembled.kind, "cycle (the rowing export: not yet)")
@@ -328,27 +332,47 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True) -> str:
         else:
             fa = m.frames[m.getFrameId(lp.frame_a)]
             body_a = names[fa.parentJoint]
-        pc = _sub(cons, "PointConstraint", name=f"{lp.name}_closure")
-        _sub(pc, "socket_body_1", f"/bodyset/{body_a}")
-        _sub(pc, "socket_body_2", f"/bodyset/{names[fb.parentJoint]}")
-        _sub(pc, "location_body_1", _f(fa.placement.translation))
-        _sub(pc, "location_body_2", _f(fb.placement.translation))
+        # planar closure: the foot's pedal point on the line through the crank's pedal point
+        # along the crank axis (the normal of the plane of motion): the two in-plane rows of
+        # the loop only (a PointConstraint's third, out-of-plane row is redundant in the
+        # planar model and stops OpenSim's assembler about 1 mm off the loop)
+        crank_axis = _axis(m.joints[fb.parentJoint])
+        pc = _sub(cons, "PointOnLineConstraint", name=f"{lp.name}_closure")
+        _sub(pc, "socket_line_body", f"/bodyset/{names[fb.parentJoint]}")
+        _sub(pc, "socket_follower_body", f"/bodyset/{body_a}")
+        _sub(pc, "line_direction_vec", _f(crank_axis))
+        _sub(pc, "point_on_line", _f(fb.placement.translation))
+        _sub(pc, "point_on_follower", _f(fa.placement.translation))
     if muscles:
         if bm is None:
             raise InputError("muscles", True, "the muscle export needs the feet as bodies "
                              "(an assembly with locked ankles)")
         from fesmsk.ergometers.assembly import cycle_body  # noqa: PLC0415
         _muscles(model, cycle_body(assembled.table, assembled.geometry.pedal_offset_m)[0],
-                 None if muscles is True else muscles)
+                 None if muscles is True else muscles, muscle_set, tendon)
     ET.indent(doc, "\t")
     return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode")
 
 
-def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True) -> Path:
-    """Write :func:`cycle_osim_xml` to ``path`` atomically; the path written. ``muscles``:
-    True (every muscle of both legs), a list of ``'<muscle>_<side>'`` names, or False."""
+def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True,
+               muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> Path:
+    """Write :func:`cycle_osim_xml` (or, for a rowing assembly,
+    :func:`fesmsk.io.osim_rowing.rowing_osim_xml`) to ``path`` atomically; the path written.
+    ``muscles``:
+    True (every muscle of both legs), a list of ``'<muscle>_<side>'`` names, or False;
+    ``muscle_set``: a shipped set's name or a muscle-set YAML path (e.g. one written by
+    ``fesmsk model import-osim``); ``tendon``: ``'rigid'`` (``ignore_tendon_compliance``) or
+    ``'compliant'`` (OpenSim's explicit normalised-tendon-force state, as fesmsk's
+    ``MuscleLayer(tendon='compliant')``)."""
+    from fesmsk.errors import check_choice  # noqa: PLC0415
     from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415
-    return atomic_write_text(Path(path), cycle_osim_xml(assembled, name, muscles) + "\n")
+    check_choice("tendon", tendon, ("rigid", "compliant"))
+    if assembled.kind == "rowing":
+        from fesmsk.io.osim_rowing import rowing_osim_xml  # noqa: PLC0415
+        xml = rowing_osim_xml(assembled, name, muscles, muscle_set, tendon)
+    else:
+        xml = cycle_osim_xml(assembled, name, muscles, muscle_set, tendon)
+    return atomic_write_text(Path(path), xml + "\n")
 
 
 def q_opensim(assembled, q) -> dict:
