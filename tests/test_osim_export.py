@@ -461,3 +461,12 @@ def test_opensim_inverse_dynamics_on_a_fesmsk_optimise_motion(tmp_path):
     print(f"inverse dynamics on the optimise motion: {err:.2e} of the crank-torque range "
           f"({np.ptp(crank_fes):.2f} N m)")
     assert err < 0.02
+    # the trajectory's own torque columns close the same balance (muscle + passive + load +
+    # clutch + the trainer's reflected inertia = M_red φ̈ + h_red): fesmsk's crank torques
+    cols = sum(np.array([float(r[k]) for r in rows]) for k in (
+        "muscle_torque_Nm", "passive_torque_Nm", "load_torque_Nm", "clutch_torque_Nm",
+        "vehicle_inertia_torque_Nm"))[2:-2]
+    bal = np.max(np.abs(cols - crank_fes)) / np.ptp(crank_fes)
+    print(f"trajectory torque columns against M_red phi'' + h_red: {bal:.2e} of the range")
+    assert bal < 0.02
+    assert np.max(np.abs(cols - crank_os)) / np.ptp(crank_fes) < 0.02

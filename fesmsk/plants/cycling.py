@@ -288,6 +288,8 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
         ding=tuple(m.ding for m in ms), reference_force_N=tuple(fr for fr, _ in refs),
         assembled=asm, joint_names=JOINTS, locked_joints=dict(asm.locked_joints),
         muscle_layer=layer,
+        # the vehicle's reflected inertia added to the legs' M_red (not a multibody body)
+        constants={"vehicle_inertia_kgm2": float(inertia_extra)},
         input_scale=np.array([a_ref for _, a_ref in refs] + ([1.0] if fw is not None else [])),
         rest_state=np.concatenate([np.zeros(4 + nm), np.concatenate(
             [np.ones(nm), [m.ding.tau1_s for m in ms], [m.ding.km for m in ms]])

@@ -41,7 +41,13 @@ def tables(formulation, sol) -> tuple[dict, dict]:
             "cadence_rad_s": sol.states["crank_dot"],
             "cadence_target_rad_s": np.full(t.size, f.meta["cadence_rad_s"]),
             "muscle_torque_Nm": o["tau_muscles_Nm"], "passive_torque_Nm": o["tau_passive_Nm"],
-            "load_torque_Nm": o["tau_load_Nm"], "muscle_power_W": o["power_muscles_W"],
+            "load_torque_Nm": o["tau_load_Nm"],
+            # the crank's torque balance: muscle + passive + load + clutch + vehicle inertia
+            # = M_red(φ) φ̈ + h_red(φ, φ̇) of the legs and crank (docs/opensim.md)
+            "clutch_torque_Nm": o["tau_clutch_Nm"],
+            "vehicle_inertia_torque_Nm": -float(p.constants.get("vehicle_inertia_kgm2", 0.0))
+            * o["crank_ddot"],
+            "muscle_power_W": o["power_muscles_W"],
             "work_muscles_J": sol.states["work_J"],
             "viscous_work_J": sol.states["viscous_work_J"]}
     ang = o["joint_angles_rad"]
