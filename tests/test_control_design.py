@@ -88,7 +88,8 @@ def test_tune_from_a_preset_seeds_its_gains_windows_and_keeps_its_options(capsys
     # the decision vector of a preset decodes back to the preset's own gains and windows
     # (models/controllers/*.yaml, read independently here), and options the GA does not
     # tune (the oscillator's FSC phase, the braking channels) travel unchanged
-    from fesmsk._commands.tune import PRESET_FIXED, _preset_x
+    from fesmsk.studies.tuning_run import PRESET_FIXED
+    from fesmsk.studies.tuning_run import preset_x as _preset_x
     from fesmsk.design.tuning import decode, tuning_space
     from fesmsk.params import load_yaml
 

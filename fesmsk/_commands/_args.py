@@ -3,13 +3,26 @@
 from __future__ import annotations
 
 
+def spec_default(cls, name: str):
+    """The default of field ``name`` of spec class ``cls`` (a flag's default is read from the
+    spec, so each default lives once, on its spec field)."""
+    import dataclasses  # noqa: PLC0415
+    f = {x.name: x for x in dataclasses.fields(cls)}[name]
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    raise KeyError(f"{cls.__name__}.{name} has no default")
+
+
 def add_subject_args(group) -> None:
     """--height-m, --mass-kg, --sex, --table (validated by :class:`fesmsk.anthropometry.Subject`,
     whose InputError names the field and its allowed range)."""
     group.add_argument("--height-m", type=float, required=True, help="stature (m)")
     group.add_argument("--mass-kg", type=float, required=True, help="body mass (kg)")
     group.add_argument("--sex", required=True, help="male or female")
-    group.add_argument("--table", default="deleva",
+    from fesmsk.studies.specs import SubjectSpec  # noqa: PLC0415
+    group.add_argument("--table", default=spec_default(SubjectSpec, "table"),
                        help="anthropometric table: winter or deleva (default deleva)")
 
 
@@ -88,7 +101,9 @@ def add_uncertainty_args(p, what: str) -> None:
     u = p.add_argument_group("uncertainty (with --params)")
     u.add_argument("--uncertainty", type=number(1, 100000, integer=True), default=None,
                    metavar="N", help=f"{what} (docs/uncertainty.md)")
-    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
+    from fesmsk.studies.specs import CyclingRun  # noqa: PLC0415
+    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True),
+                   default=spec_default(CyclingRun, "uncertainty_seed"))
     u.add_argument("--workers", type=number(0, 512, integer=True), default=None,
                    help="processes for the draws (default: CPU count; 0 = in process)")
     u.add_argument("--scheduler", default=None, help="Dask scheduler address for the draws")

@@ -23,10 +23,13 @@ from fesmsk.studies.specs import DISTURBANCE_KINDS as DISTURBANCES  # noqa: E402
 
 
 def add_controller_args(p) -> None:
+    from fesmsk._commands._args import spec_default
+    from fesmsk.studies.specs import ControllerSpec, ReferenceSpec
     c = p.add_argument_group("controller")
     c.add_argument("--controller", choices=("open", "pi", "pid", "fuzzy", "oscillator", "rst",
                                             "nmpc", "constant", "pd", "attractor"),
-                   default="pi", help="cycling: open, pi (default), pid, fuzzy, oscillator, "
+                   default=spec_default(ControllerSpec, "law"),
+                   help="cycling: open, pi (default), pid, fuzzy, oscillator, "
                                       "rst, nmpc (model-predictive, docs/control.md); rowing: "
                                       "constant (default), pd, fuzzy, attractor")
     c.add_argument("--horizon-s", type=number(0.02, 5.0, "s"), default=None,
@@ -61,49 +64,55 @@ def add_controller_args(p) -> None:
                    help="K_d (pid; default 0.07, QHG-PID)")
     c.add_argument("--a-c1", type=number(0.0, 100.0, "rad/s"), default=None,
                    help="oscillator coupling a_c1 rad/s (default 1.42, Ramos 2017)")
-    c.add_argument("--intensity", type=number(0.0, 1.0), default=0.6,
+    c.add_argument("--intensity", type=number(0.0, 1.0), default=spec_default(ControllerSpec, "intensity"),
                    help="open loop: constant intensity in [0, 1] (default 0.6)")
     c.add_argument("--braking-gain", type=number(0.0, 10.0), default=None,
                    help="u < 0 stimulates the braking channels in the opposite leg's window "
                         "with gain*|u| (default 0.59, Ramos 2017 QHG-PI; 0 = no braking)")
-    c.add_argument("--anti-windup", choices=("clamp", "back-calculation"), default="clamp")
+    c.add_argument("--anti-windup", choices=("clamp", "back-calculation"),
+                   default=spec_default(ControllerSpec, "anti_windup"))
     c.add_argument("--ts-s", type=number(1e-3, 1.0, "s"), default=None,
                    help="controller sample time (default 0.02 s, Ramos 2017; 0.1 s with "
                         "--sensor rothe or --controller rst, Rothe 2001)")
     w = p.add_argument_group("stimulation windows and stimulator")
-    w.add_argument("--channels", default="QHG", help="channel set Q, QH or QHG (default QHG)")
-    w.add_argument("--delay-s", type=number(0.0, 1.0, "s"), default=0.2,
+    w.add_argument("--channels", default=spec_default(ControllerSpec, "channels"), help="channel set Q, QH or QHG (default QHG)")
+    w.add_argument("--delay-s", type=number(0.0, 1.0, "s"), default=spec_default(ControllerSpec, "delay_s"),
                    help="stimulation delay compensated by the windows (default 0.2, Rothe 2001)")
-    w.add_argument("--frequency-hz", type=number(1.0, 100.0, "Hz"), default=35.0)
-    w.add_argument("--max-pulse-width-us", type=number(20.0, 1200.0, "µs"), default=500.0,
+    w.add_argument("--frequency-hz", type=number(1.0, 100.0, "Hz"),
+                   default=spec_default(ControllerSpec, "frequency_hz"))
+    w.add_argument("--max-pulse-width-us", type=number(20.0, 1200.0, "µs"),
+                   default=spec_default(ControllerSpec, "max_pulse_width_us"),
                    help="pulse width cap (default 500 µs, Rothe 2001)")
-    w.add_argument("--us-per-percent", type=number(0.01, 100.0, "µs/%"), default=5.0,
+    w.add_argument("--us-per-percent", type=number(0.01, 100.0, "µs/%"),
+                   default=spec_default(ControllerSpec, "us_per_percent"),
                    help="pulse width per %% of intensity (default 5 µs, Rothe 2001)")
     w.add_argument("--hill-climb", default=None, metavar="CHANNEL[:on|off]",
                    help="online hill-climbing of one right-leg window edge (Rothe 2001 ch. 5; "
                         "left follows at +180 deg), e.g. quadriceps:on; objective the mean "
                         "cadence under --controller open, else the mean intensity")
-    w.add_argument("--hill-climb-step-deg", type=number(0.0, 90.0, "deg", above=None), default=2.0,
+    w.add_argument("--hill-climb-step-deg", type=number(0.0, 90.0, "deg", above=None),
+                   default=spec_default(ControllerSpec, "hill_climb_step_deg"),
                    help="edge step per crank revolution (default 2 deg, Rothe 2001)")
     r = p.add_argument_group("reference and sensor")
-    r.add_argument("--reference-profile", default="constant",
+    r.add_argument("--reference-profile", default=spec_default(ReferenceSpec, "profile"),
                    choices=("constant", "ramos2017", "rothe2001-staircase"),
                    help="constant (--cadence-rpm), ramos2017 (30 s, 200 then 300 deg/s) or "
                         "rothe2001-staircase (80 s)")
     r.add_argument("--cadence-rpm", type=number(0.0, 200.0, "rpm"), default=None,
                    help="constant reference")
-    r.add_argument("--ramp-s", type=number(0.0, 60.0, "s"), default=0.0,
+    r.add_argument("--ramp-s", type=number(0.0, 60.0, "s"), default=spec_default(ReferenceSpec, "ramp_s"),
                    help="ramp between reference levels (Ramos eq. 4.1; default 0 = steps)")
-    r.add_argument("--sensor", choices=("ideal", "rothe"), default="ideal",
+    r.add_argument("--sensor", choices=("ideal", "rothe"), default=spec_default(ControllerSpec, "sensor"),
                    help="ideal (state at T_s) or Rothe 2001's 10-bit encoder chain")
-    r.add_argument("--filter-s", type=number(0.0, 10.0, "s"), default=0.0,
+    r.add_argument("--filter-s", type=number(0.0, 10.0, "s"), default=spec_default(ControllerSpec, "filter_s"),
                    help="ideal sensor: first-order cadence filter time constant (default 0)")
     r.add_argument("--disturbance", action="append", default=[], metavar="KIND[=VALUE]",
                    help="noise[=5 deg], load[=3 N m s/rad], fatigue[=ramos2017|ramos2017-60|"
                         "riener|ding2003], scale[=1.70 m], km[=1.3] (plant K_m factor), strength[=0.7] "
                         "(plant force factor); "
                         "repeatable")
-    r.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True), default=0,
+    r.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True),
+                   default=spec_default(ControllerSpec, "seed"),
                    help="noise seed (default 0)")
 
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import argparse
 
-from fesmsk._commands._args import add_subject_args
+from fesmsk._commands._args import add_subject_args, spec_default
 
 _EPILOG = """examples:
   fesmsk muscle moment-arms --height-m 1.80 --mass-kg 75 --sex male --out ma.csv
@@ -20,7 +20,8 @@ Moment arms are -dl/dq (m): positive = the muscle's tension flexes the joint."""
 
 def _subject_args(p):
     add_subject_args(p)
-    p.add_argument("--muscle-set", default="gait10dof18musc",
+    from fesmsk.studies.specs import MomentArmTable
+    p.add_argument("--muscle-set", default=spec_default(MomentArmTable, "muscle_set"),
                    help="muscle set under models/muscles/ (default gait10dof18musc)")
 
 
@@ -32,7 +33,9 @@ def register_muscle_subcommands(muscle_subparsers) -> None:
                     "and hip/knee moment arms (-dl/dq) per muscle on a hip x knee grid.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     _subject_args(p)
-    p.add_argument("--side", default="r", choices=("r", "l"), help="leg (default r)")
+    from fesmsk.studies.specs import MomentArmTable
+    p.add_argument("--side", default=spec_default(MomentArmTable, "side"), choices=("r", "l"),
+                   help="leg (default r)")
     p.add_argument("--out", required=True, help="output CSV")
     p.set_defaults(func=run_moment_arms)
 

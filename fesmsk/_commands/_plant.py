@@ -9,7 +9,7 @@ moving trike's reflected inertia (``--vehicle``). Model: ``--passive`` and ``--f
 
 from __future__ import annotations
 
-from fesmsk._commands._args import add_seat_args, number, input_path
+from fesmsk._commands._args import add_seat_args, input_path, number, spec_default
 
 
 VEHICLES = ("none", "trainer", "road")
@@ -21,7 +21,9 @@ def add_plant_args(parser, default_preset: str | None, preset_help: str,
     s.add_argument("--height-m", type=float, default=None, help="stature (m)")
     s.add_argument("--mass-kg", type=float, default=None, help="body mass (kg)")
     s.add_argument("--sex", default=None, help="male or female")
-    s.add_argument("--table", default="deleva", help="anthropometric table: winter or deleva")
+    from fesmsk.studies.specs import CycleSpec, SubjectSpec
+    s.add_argument("--table", default=spec_default(SubjectSpec, "table"),
+                   help="anthropometric table: winter or deleva")
     s.add_argument("--params", default=None, metavar="PARAMS_JSON", type=input_path,
                    help="identification result (fesmsk identify OUT/<subject>/params.json): "
                         "its quadriceps/hamstrings Ding parameters and a(theta) drive the "
@@ -43,7 +45,7 @@ def add_plant_args(parser, default_preset: str | None, preset_help: str,
                         "riding with rolling resistance, 'none' = the preset's "
                         f"(default {default_vehicle})")
     m = parser.add_argument_group("model")
-    m.add_argument("--passive", default="silder2007",
+    m.add_argument("--passive", default=spec_default(CycleSpec, "passive"),
                    choices=("silder2007", "riener1999", "hill", "none"),
                    help="passive joint model (default silder2007: conservative fit to "
                         "Silder 2007)")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from fesmsk._commands._args import number
+from fesmsk._commands._args import number, spec_default
 
 
 def register(subparsers) -> None:
@@ -23,9 +23,11 @@ def register(subparsers) -> None:
     s.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True), required=True,
                    help="random seed (reproducible output)")
     s.add_argument("--out", required=True, help="output folder (written as a unit)")
-    s.add_argument("--noise-nm", type=number(0.0, 10.0, "N·m"), default=0.05,
+    from fesmsk.studies.specs import DataSynthesis
+    s.add_argument("--noise-nm", type=number(0.0, 10.0, "N·m"),
+                   default=spec_default(DataSynthesis, "noise_Nm"),
                    help="torque noise sigma (N·m; DataSynthesis.noise_Nm)")
-    s.add_argument("--protocol", default="coelho2025",
+    s.add_argument("--protocol", default=spec_default(DataSynthesis, "protocol"),
                    choices=("coelho2025", "coelho2025+frequency"),
                    help="coelho2025+frequency adds 20 Hz and 50 Hz trains at knee 80-110 deg "
                         "for both muscles (identifies K_m; docs/identification.md)")

@@ -29,16 +29,26 @@ def register(subparsers) -> None:
         description="Multi-objective design of quadriceps-only FES cycling with a clutched "
                     "flywheel (Abdulla 2021): maximise efficiency, minimise cadence error.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--study", choices=("all", "nsga2", "sweeps"), default="all")
-    p.add_argument("--height-m", type=number(*HEIGHT_RANGE_M, "m"), default=1.80)
-    p.add_argument("--mass-kg", type=number(*MASS_RANGE_KG, "kg"), default=70.0)
-    p.add_argument("--sex", choices=("male", "female"), default="male")
-    p.add_argument("--table", choices=("winter", "deleva"), default="winter")
-    p.add_argument("--cadence-rpm", type=number(5.0, 120.0, "rpm"), default=35.0)
-    p.add_argument("--duration-s", type=number(2.0, 600.0, "s"), default=10.0)
-    p.add_argument("--population", type=number(4, 1000, integer=True), default=16)
-    p.add_argument("--generations", type=number(1, 10000, integer=True), default=8)
-    p.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
+    from fesmsk._commands._args import spec_default
+    from fesmsk.design.flywheel_study import StudySetup
+    from fesmsk.studies.specs import DesignStudy
+    p.add_argument("--study", choices=("all", "nsga2", "sweeps"), default=spec_default(DesignStudy, "study"))
+    p.add_argument("--height-m", type=number(*HEIGHT_RANGE_M, "m"),
+                   default=spec_default(StudySetup, "height_m"))
+    p.add_argument("--mass-kg", type=number(*MASS_RANGE_KG, "kg"),
+                   default=spec_default(StudySetup, "mass_kg"))
+    p.add_argument("--sex", choices=("male", "female"), default=spec_default(StudySetup, "sex"))
+    p.add_argument("--table", choices=("winter", "deleva"), default=spec_default(StudySetup, "table"))
+    p.add_argument("--cadence-rpm", type=number(5.0, 120.0, "rpm"),
+                   default=spec_default(StudySetup, "cadence_rpm"))
+    p.add_argument("--duration-s", type=number(2.0, 600.0, "s"),
+                   default=spec_default(StudySetup, "duration_s"))
+    p.add_argument("--population", type=number(4, 1000, integer=True),
+                   default=spec_default(DesignStudy, "population"))
+    p.add_argument("--generations", type=number(1, 10000, integer=True),
+                   default=spec_default(DesignStudy, "generations"))
+    p.add_argument("--seed", type=number(0, 2 ** 32 - 1, integer=True),
+                   default=spec_default(DesignStudy, "seed"))
     add_parallel_args(p)
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--out", required=True)

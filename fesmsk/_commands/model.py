@@ -14,12 +14,21 @@ _BUILD_EPILOG = """examples:
 Writes DIR/subject.urdf, DIR/model.json (SI units, units in key names) and DIR/stick.png, as
 a unit (fesmsk.io.outset)."""
 
+def _cycle_default(name):
+    from fesmsk._commands._args import spec_default
+    from fesmsk.ergometers.cycle import CycleGeometry
+    return spec_default(CycleGeometry, name)
+
+
+#: the seat of a built model when no flag is given (model build's own; CycleGeometry has none)
 CYCLE_FLAGS = (("--seat-x-m", "seat_x_m", 0.65, "hip -> crank centre, forward (Jafari l_x)"),
                ("--seat-y-m", "seat_y_m", 0.05, "hip -> crank centre, downward (Jafari l_y)"),
                ("--crank-length-m", "crank_length_m", 0.15, "crank arm length l_cr"),
-               ("--ankle-dorsiflexion-rad", "ankle_dorsiflexion_rad", 0.0,
+               ("--ankle-dorsiflexion-rad", "ankle_dorsiflexion_rad",
+                _cycle_default("ankle_dorsiflexion_rad"),
                 "fixed ankle angle (0 = foot at 90 deg to the shank)"),
-               ("--knee-limit-deg", "knee_extension_limit_deg", 165.0,
+               ("--knee-limit-deg", "knee_extension_limit_deg",
+                _cycle_default("knee_extension_limit_deg"),
                 "largest interior knee angle"))
 ROWING_FLAGS = (("--hip-height-m", "hip_height_m", None, "hip above the ankle centres at s = 0"),
                 ("--seat-min-m", "seat_min_m", None, "rail stop at the catch"),
@@ -41,7 +50,9 @@ def register(subparsers) -> None:
                        epilog=_BUILD_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     s = b.add_argument_group("subject")
     add_subject_args(s)
-    s.add_argument("--name", default="subject")
+    from fesmsk._commands._args import spec_default
+    from fesmsk.studies.specs import SubjectSpec
+    s.add_argument("--name", default=spec_default(SubjectSpec, "name"))
     for flag, _key in LENGTH_FLAGS:
         s.add_argument(flag, type=float, help="measured length overriding the table")
     e = b.add_argument_group("ergometer")
@@ -111,10 +122,14 @@ def register(subparsers) -> None:
     v.add_argument("--html", help="write a self-contained HTML snapshot to this file and exit")
     v.add_argument("--animate", action="store_true",
                    help="one crank revolution (cycle) or rowing stroke")
-    v.add_argument("--frames", type=number(2, 2000, integer=True), default=60,
+    from fesmsk._commands._args import spec_default
+    from fesmsk.studies.specs import ModelView, SubjectSpec
+    v.add_argument("--frames", type=number(2, 2000, integer=True),
+                   default=spec_default(ModelView, "frames"),
                    help="animation frames of a model (default 60; a result is shown at its "
                         "own time step, at most 300 frames)")
-    v.add_argument("--crank-angle-rad", type=number(-100.0, 100.0, "rad"), default=0.0,
+    v.add_argument("--crank-angle-rad", type=number(-100.0, 100.0, "rad"),
+                   default=spec_default(ModelView, "crank_angle_rad"),
                    help="pose of the snapshot: crank angle (cycle)")
     v.add_argument("--seconds", type=number(0.0, 1e7, "s"), default=None,
                    help="serve for this long then exit (default: until Ctrl-C)")

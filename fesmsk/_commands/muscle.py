@@ -37,9 +37,13 @@ def register(subparsers) -> None:
     pw.add_argument("--pulse-width-file", type=input_path, help="CSV time_s,pulse_width_us (piecewise constant)")
     s.add_argument("--duration-s", type=float, required=True)
     s.add_argument("--params", type=input_path, help="parameter YAML (default: the model's file in models/muscles)")
-    s.add_argument("--muscle", default="vasti", choices=("vasti", "rectus_femoris"),
+    from fesmsk._commands._args import spec_default
+    from fesmsk.studies.specs import MuscleSimulation
+    s.add_argument("--muscle", default=spec_default(MuscleSimulation, "muscle"),
+                   choices=("vasti", "rectus_femoris"),
                    help="riener: which Abdulla 2021 Table 1 column (default vasti)")
-    s.add_argument("--sample-s", type=float, default=1e-3, help="output time step (default 1 ms)")
+    s.add_argument("--sample-s", type=float, default=spec_default(MuscleSimulation, "sample_s"),
+                   help="output time step (default 1 ms)")
     s.add_argument("--out", required=True, help="output CSV (time_s, force_N, states)")
     s.set_defaults(func=run_simulate)
 

@@ -59,16 +59,22 @@ def register(subparsers) -> None:
                         "default 20 W, Coelho 2025)")
     o.add_argument("--power-weight", type=number(0.0, 1e6), default=None,
                    help="weight of ((P_mean - P*)/P*)^2 (default 0: Coelho eq. 7 as printed)")
-    o.add_argument("--frequency-hz", type=number(1.0, 100.0, "Hz"), default=35.0)
+    from fesmsk._commands._args import spec_default
+    from fesmsk.studies.specs import PredictiveStudy
+    o.add_argument("--frequency-hz", type=number(1.0, 100.0, "Hz"),
+                   default=spec_default(PredictiveStudy, "frequency_hz"))
     o.add_argument("--initial-cadence-rad-s", type=number(-30.0, 30.0, "rad/s"), default=None,
                    help="x0 cadence (default: the target; 0 = start from rest)")
     o.add_argument("--periodic", choices=("full", "half"), default=None,
                    help="periodicity: crank +2pi, or +pi with left/right swap")
-    o.add_argument("--method", choices=("collocation", "shooting"), default="collocation")
-    o.add_argument("--mode", choices=("auto", "direct", "receding"), default="auto",
+    o.add_argument("--method", choices=("collocation", "shooting"),
+                   default=spec_default(PredictiveStudy, "method"))
+    o.add_argument("--mode", choices=("auto", "direct", "receding"),
+                   default=spec_default(PredictiveStudy, "mode"),
                    help="auto: one NLP up to 10 s, receding horizon (1 s windows) beyond or "
                         "when the direct solve fails")
-    o.add_argument("--max-iter", type=number(1, 100000, integer=True), default=1000)
+    o.add_argument("--max-iter", type=number(1, 100000, integer=True),
+                   default=spec_default(PredictiveStudy, "max_iter"))
     o.add_argument("--codegen", choices=("off", "on", "cached", "auto"), default=None,
                    help="interval derivatives as compiled C, cached on disk (default auto: "
                         "FESMSK_CODEGEN if set, else on when a C compiler is found; the first "

@@ -59,7 +59,7 @@ def register(subparsers) -> None:
     c.add_argument("--initial-cadence-rpm", type=number(-200.0, 200.0, "rpm"), default=None,
                    help="cadence at t = 0 (default: the first reference level, a rolling start "
                         "as with Rothe 2001's start-up motor; 0 = from rest)")
-    c.add_argument("--max-step-s", type=number(1e-6, 5e-3, "s"), default=5e-4,
+    c.add_argument("--max-step-s", type=number(1e-6, 5e-3, "s"), default=None,
                    help="RK4 step bound (default 5e-4)")
     c.add_argument("--fatigue", action="store_true",
                    help="= --disturbance fatigue=ramos2017 (Ramos 2017, T_f = T_r = 30 s)")

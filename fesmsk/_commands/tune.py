@@ -38,15 +38,20 @@ def register(subparsers) -> None:
     r.add_argument("--duration-s", type=number(1e-3, 3600.0, "s"), default=None,
                    help="run length (default: the reference profile's)")
     r.add_argument("--initial-cadence-rpm", type=number(-200.0, 200.0, "rpm"), default=None)
-    r.add_argument("--max-step-s", type=number(1e-6, 5e-3, "s"), default=5e-4)
+    r.add_argument("--max-step-s", type=number(1e-6, 5e-3, "s"), default=None,
+                   help="RK4 step bound (default 5e-4)")
     r.add_argument("--fatigue", action="store_true")
     g = p.add_argument_group("genetic algorithm")
-    g.add_argument("--population", type=number(2, 1000, integer=True), default=10)
-    g.add_argument("--generations", type=number(1, 10000, integer=True), default=10)
-    g.add_argument("--crossover", type=number(0.0, 1.0), default=0.8)
-    g.add_argument("--mutation", type=number(0.0, 1.0), default=0.15,
+    g.add_argument("--population", type=number(2, 1000, integer=True), default=None,
+                   help="individuals per generation (default 10, Ramos 2017)")
+    g.add_argument("--generations", type=number(1, 10000, integer=True), default=None,
+                   help="generations (default 10)")
+    g.add_argument("--crossover", type=number(0.0, 1.0), default=None,
+                   help="crossover probability (default 0.8)")
+    g.add_argument("--mutation", type=number(0.0, 1.0), default=None,
                    help="probability of mutating each variable (default 0.15, Ramos 2017)")
-    g.add_argument("--ga-seed", type=number(0, 2 ** 32 - 1, integer=True), default=0)
+    g.add_argument("--ga-seed", type=number(0, 2 ** 32 - 1, integer=True), default=None,
+                   help="random seed of the GA (default 0)")
     g.add_argument("--no-windows", action="store_true", help="keep the windows fixed")
     g.add_argument("--no-seed-current", action="store_true",
                    help="start from a random population only")
@@ -78,7 +83,3 @@ def report_tuning(res, out) -> None:
           f"{s['mean_run_wall_s']:.2f} s, speed-up {s['speedup_vs_serial']:.2f}x); wrote "
           f"{out / 'best.yaml'}")
 
-
-# kept for callers of the command module (benchmarks, tests): the library's versions
-from fesmsk.studies.tuning_run import PRESET_FIXED, build_candidate  # noqa: E402,F401
-from fesmsk.studies.tuning_run import preset_x as _preset_x  # noqa: E402,F401
