@@ -67,8 +67,8 @@ class MuscleSimulation:
             raise InputError("pulse_widths_us", sched[0][1], f"model {self.model} is "
                              "frequency-only; omit the pulse width")
         if not sched and self.uses_pulse_width:
-            raise InputError("pulse_widths_us", None, f"model {self.model} needs a pulse "
-                             "width (--pulse-width-us or --pulse-width-file)")
+            raise InputError("pulse_widths_us", None, f"model {self.model} needs "
+                             "--pulse-width-us or --pulse-width-file (a pulse width)")
         for i, (t, w) in enumerate(sched):
             check_range(f"pulse_widths_us[{i}].time_s", t, 0.0, None, "s")
             check_range(f"pulse_widths_us[{i}].pulse_width_us", w, *PULSE_WIDTH_RANGE_US, "µs")

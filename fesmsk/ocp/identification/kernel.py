@@ -310,13 +310,45 @@ class ResidualModel:
         return self._last_h[1]
 
 
-class _Callback(ca.Callback):
-    """A numeric Python function as a CasADi Function (dense inputs, given output sparsity)."""
+def _is_interrupt(exc: BaseException) -> BaseException | None:
+    """The KeyboardInterrupt / SystemExit ``exc`` is or carries, else None: a Ctrl-C landing
+    inside a C call (e.g. ``DM.__array__``) surfaces as a SystemError "returned a result with
+    an exception set" whose cause is the interrupt."""
+    if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+        return exc
+    inner = exc.__cause__ or exc.__context__
+    if isinstance(exc, SystemError) and isinstance(inner, (KeyboardInterrupt, SystemExit)):
+        return inner
+    return None
 
-    def __init__(self, name, fn, sp_in, sp_out, grad=None):
+
+class _Callback(ca.Callback):
+    """A numeric Python function as a CasADi Function (dense inputs, given output sparsity).
+
+    ``interrupt`` (a dict shared by a problem's callbacks): an interrupt raised anywhere in
+    ``eval`` (the conversions included) is kept there instead of reaching CasADi, which would
+    swallow it as an evaluation error, and every evaluation from then on returns NaN so that
+    IPOPT stops at once; :func:`.estimation.solve` raises it after the solver returns."""
+
+    def __init__(self, name, fn, sp_in, sp_out, grad=None, interrupt: dict | None = None):
         ca.Callback.__init__(self)
         self._fn, self._in, self._out, self._grad = fn, sp_in, sp_out, grad
+        self._interrupt = interrupt
         self.construct(name, {})
+
+    def eval(self, args):
+        it = self._interrupt
+        if it is None:
+            return self._eval(args)
+        if it["exc"] is None:
+            try:
+                return self._eval(args)
+            except BaseException as exc:      # noqa: BLE001 - only interrupts are kept
+                inner = _is_interrupt(exc)
+                if inner is None:
+                    raise
+                it["exc"] = inner
+        return [ca.DM(sp, np.nan) for sp in self._out]
 
     def get_n_in(self):
         return len(self._in)
@@ -330,7 +362,7 @@ class _Callback(ca.Callback):
     def get_sparsity_out(self, i):
         return self._out[i]
 
-    def eval(self, args):
+    def _eval(self, args):
         outs = self._fn(*[np.asarray(a) for a in args])
         return [ca.project(ca.DM(o), sp) for o, sp in zip(outs, self._out)]
 
@@ -345,7 +377,7 @@ class _Callback(ca.Callback):
             return [fbar.item() * grad(x)]
 
         self._rev = _Callback(name, rev, [self._in[0], self._out[0], self._out[0]],
-                              [self._in[0]])
+                              [self._in[0]], interrupt=self._interrupt)
         return self._rev
 
 
@@ -395,32 +427,12 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
     # estimation.solve raises it after the solver returns
     interrupt: dict = {"exc": None}
 
-    def guarded(fn, n_out_shapes):
-        def g(*args):
-            if interrupt["exc"] is None:
-                try:
-                    return fn(*args)
-                except Exception as exc:
-                    # a Ctrl-C landing inside a C call (e.g. DM.__array__) surfaces as a
-                    # SystemError "returned a result with an exception set" whose cause is
-                    # the KeyboardInterrupt: that is the interrupt, not an evaluation error
-                    inner = exc.__cause__ or exc.__context__
-                    if not (isinstance(exc, SystemError)
-                            and isinstance(inner, (KeyboardInterrupt, SystemExit))):
-                        raise
-                    interrupt["exc"] = inner
-                except BaseException as exc:    # KeyboardInterrupt, SystemExit
-                    interrupt["exc"] = exc
-            return [np.full(sh, np.nan) for sh in n_out_shapes]
-        return g
-
-    grad_only = guarded(lambda zz: [grad_of(zz, None)[1]], [(npar,)])
-    cbs = [_Callback("identification_f", guarded(f_of, [(1, 1)]), [dense(npar, 1)],
-                     [dense(1, 1)], grad=lambda zz: grad_only(zz)[0]),
-           _Callback("nlp_grad_f", guarded(grad_of, [(1, 1), (npar, 1)]),
-                     [dense(npar, 1), e0], [dense(1, 1), dense(npar, 1)]),
-           _Callback("nlp_hess_l", guarded(hess_of, [(npar, npar)]),
-                     [dense(npar, 1), e0, dense(1, 1), e0], [ca.Sparsity.upper(npar)])]
+    cbs = [_Callback("identification_f", f_of, [dense(npar, 1)], [dense(1, 1)],
+                     grad=lambda zz: grad_of(zz, None)[1], interrupt=interrupt),
+           _Callback("nlp_grad_f", grad_of, [dense(npar, 1), e0],
+                     [dense(1, 1), dense(npar, 1)], interrupt=interrupt),
+           _Callback("nlp_hess_l", hess_of, [dense(npar, 1), e0, dense(1, 1), e0],
+                     [ca.Sparsity.upper(npar)], interrupt=interrupt)]
     z = ca.MX.sym("z", npar)
     # adaptive barrier update: same optimum, fewer iterations than the monotone default on
     # these least-squares problems
