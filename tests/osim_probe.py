@@ -13,6 +13,7 @@ compare its answers with fesmsk's in the test process. Request (JSON on stdin)::
                  "forces": [{"q": {...}, "u": {...}, "activation": a}]} | null,
      "simulate": {"q": {...}, "u": {...}, "times": [...], "accuracy": 1e-10} | null,
      "inverse_dynamics": {"motion": "motion.mot", "times": [...]} | null,
+     "visuals": true | null,
      "equilibrium": {"states": [{"q": {...}, "activation": a}],
                      "rates": [{"q": {...}, "u": {...}, "activation": a,
                                 "tendon_force_norm": [per muscle]}]} | null}
@@ -55,6 +56,11 @@ def main():
             "tendon_inverse": [mu.calcTendonForceLengthInverseCurve(f)
                                for f in cr["tendon_force"]]}}) + "\n")
         return
+    sink = None
+    if req.get("visuals"):                   # OpenSim's "Couldn't find file" warnings
+        sink = osim.StringLogSink()
+        osim.Logger.addSink(sink)
+        osim.Logger.setLevelString("warn")
     model = osim.Model(req["model"])
     state = model.initSystem()
     cs = model.getCoordinateSet()
@@ -175,6 +181,28 @@ def main():
                               "length": [m.getLength(state) for m in mu],
                               "speed": [m.getLengtheningSpeed(state) for m in mu]})
             out["forces"] = frows
+    if req.get("visuals"):
+        # every attached geometry at the default pose: its class, its frame's placement in
+        # ground, the mesh file and scale factors; and the mesh files OpenSim could not find
+        vis = []
+        state = model.initSystem()
+        model.realizePosition(state)
+        for c in model.getComponentsList():
+            kind = c.getConcreteClassName()
+            if kind not in ("Mesh", "Brick", "Cylinder", "Sphere"):
+                continue
+            g = osim.Geometry.safeDownCast(c)
+            T = g.getFrame().getTransformInGround(state)
+            R = T.R()
+            row = {"name": g.getName(), "kind": kind, "frame": g.getFrame().getName(),
+                   "p": [T.p().get(i) for i in range(3)],
+                   "R": [[R.get(i, j) for j in range(3)] for i in range(3)],
+                   "scale": [g.get_scale_factors().get(i) for i in range(3)]}
+            if kind == "Mesh":
+                row["mesh_file"] = osim.Mesh.safeDownCast(c).get_mesh_file()
+            vis.append(row)
+        out["visuals"] = vis
+        out["log"] = sink.getString()
     if req.get("inverse_dynamics"):
         # OpenSim's inverse dynamics along a .mot (degrees as its header says), the speeds
         # and accelerations by OpenSim's GCV splines of the coordinates (as the ID tool)

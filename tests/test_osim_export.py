@@ -145,6 +145,17 @@ def test_the_pedal_constraints_hold_where_fesmsk_closes_the_loops(exported):
             assert out["assembled"][c] == pytest.approx(v, abs=1e-9), c
 
 
+def test_visuals_are_where_pinocchio_places_them(exported):
+    """Every visual of fesmsk's model (the human meshes, the ergometer's boxes and cylinders)
+    is an attached geometry of the exported model, and OpenSim's kinematics place its frame at
+    the default pose (the closed loop at crank 0) where Pinocchio's updateGeometryPlacements
+    does, to 1e-9; the meshes are found in Geometry/ (no "Couldn't find file" from OpenSim)
+    with fesmsk's scale factors."""
+    from _osim_visuals import check_visuals
+    am, path = exported
+    assert check_visuals(am, path, am.q_from_reduced(0.0), _probe) == 30
+
+
 def test_cli_export_and_a_fesmsk_motion_play_on_the_model(tmp_path):
     from fesmsk.cli import main
     from fesmsk.io.opensim import write_mot

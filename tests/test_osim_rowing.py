@@ -111,3 +111,14 @@ def test_rowing_welds_and_muscle_paths_equal_fesmsk(exported):
                   for n, row in enumerate(out["muscles"]))
     print(f"rowing: weld gap {worst_gap:.1e} m, muscle lengths {worst_l:.1e} m")
     assert worst_gap < 1e-12 and worst_l < 1e-6
+
+
+def test_rowing_visuals_are_where_pinocchio_places_them(exported):
+    """The rowing model's visuals (meshes, rails, stretcher, seat, handle) at OpenSim's
+    default pose (the closed loop at mid-rail) sit where Pinocchio places them, to 1e-9."""
+    from _osim_visuals import check_visuals
+    am, path = exported
+    g = am.geometry
+    assert check_visuals(am, path, am.q_from_reduced(0.5 * (g.seat_min_m + g.seat_max_m)),
+                         _probe) > 20
+

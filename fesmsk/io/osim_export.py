@@ -33,7 +33,9 @@ body by body, from the Pinocchio model of :func:`fesmsk.ergometers.assembly.buil
 Not carried (:data:`NOT_CARRIED`, also written into the model's ``publications`` note and
 docs/opensim.md): the flywheel's separate body (its reflected inertia is in the crank's
 I_zz, as in fesmsk), the crank load and passive joint torques (fesmsk force models, not
-OpenSim components), fesmsk's FES activation dynamics and the visual meshes.
+OpenSim components) and fesmsk's FES activation dynamics. The visuals (the human meshes,
+copied into ``Geometry/`` beside the .osim, and the ergometer's boxes and cylinders) are
+carried by :mod:`fesmsk.io.osim_geometry`.
 """
 
 from __future__ import annotations
@@ -52,7 +54,8 @@ NOT_CARRIED = ("fesmsk export: bodies, joints, ranges, the pedal closures and th
                "(DeGrooteFregly2016Muscle, rigid tendon, fesmsk's path points). Not carried: "
                "fesmsk's FES activation dynamics (OpenSim sees excitations), passive joint "
                "torques, the crank load and the flywheel as a body (its reflected inertia is "
-               "in the crank body), meshes. The ankles are locked at the ergometer's foot "
+               "in the crank body). Meshes: Geometry/ beside the model. The ankles are locked at "
+               "the ergometer's foot "
                "angle; the default pose is the closed loop at crank angle 0.")
 
 
@@ -257,9 +260,46 @@ def _muscles(model, bm_body, muscles=None, muscle_set="gait10dof18musc", tendon=
     return layer
 
 
+def _cycle_visuals(bodyset, assembled, bm, names, oMp) -> list[str]:
+    """The visuals (:mod:`fesmsk.io.osim_geometry`): on their joint's body; the universe's on
+    the pelvis (welded at ``oMp``); a foot's on the foot body, through the locked ankle. The
+    mesh files referenced."""
+    import pinocchio as pin  # noqa: PLC0415
+
+    from fesmsk.io.osim_geometry import add_visuals  # noqa: PLC0415
+    m = assembled.model
+    feet = {}                     # knee joint id (reduced model) -> (foot body, knee in foot)
+    if bm is not None:
+        for jname, value in dict(assembled.locked_joints).items():
+            ja = bm.getJointId(jname)
+            q = pin.neutral(bm)
+            q[bm.joints[ja].idx_q] = value
+            data = bm.createData()
+            pin.forwardKinematics(bm, data, q)
+            kMa = data.oMi[bm.parents[ja]].actInv(data.oMi[ja])
+            feet[m.getJointId(jname.replace("ankle_dorsiflexion", "knee_flexion"))] = (
+                _body_name(bm, ja), kMa.inverse())
+
+    def carrier(g):
+        if g.parentJoint == 0:
+            return "pelvis", oMp.inverse()
+        if g.parentJoint in feet and g.name.startswith("foot"):
+            return feet[g.parentJoint]
+        return names[g.parentJoint], pin.SE3.Identity()
+
+    return add_visuals({b.get("name"): b for b in bodyset.findall("Body")},
+                       assembled.visual_model, carrier, _sub, _f, _xyz_body_fixed)
+
+
 def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
-                   muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> str:
+                   muscle_set: str = "gait10dof18musc", tendon: str = "rigid",
+                   visuals: bool = True) -> str:
     """The .osim document (OpenSim 4 XML) of an assembled cycle model (see the module doc)."""
+    return _cycle_document(assembled, name, muscles, muscle_set, tendon, visuals)[0]
+
+
+def _cycle_document(assembled, name, muscles, muscle_set, tendon, visuals):
+    """(XML, mesh files referenced) of :func:`cycle_osim_xml`."""
     if assembled.kind != "cycle":
         raise InputError("ergometer", assembled.kind, "cycle (the rowing export: not yet)")
     m = assembled.model
@@ -343,6 +383,7 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
         _sub(pc, "line_direction_vec", _f(crank_axis))
         _sub(pc, "point_on_line", _f(fb.placement.translation))
         _sub(pc, "point_on_follower", _f(fa.placement.translation))
+    meshes = _cycle_visuals(bodyset, assembled, bm, names, oMp) if visuals else []
     if muscles:
         if bm is None:
             raise InputError("muscles", True, "the muscle export needs the feet as bodies "
@@ -351,11 +392,13 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
         _muscles(model, cycle_body(assembled.table, assembled.geometry.pedal_offset_m)[0],
                  None if muscles is True else muscles, muscle_set, tendon)
     ET.indent(doc, "\t")
-    return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode")
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode"),
+            meshes)
 
 
 def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True,
-               muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> Path:
+               muscle_set: str = "gait10dof18musc", tendon: str = "rigid",
+               visuals: bool = True) -> Path:
     """Write :func:`cycle_osim_xml` (or, for a rowing assembly,
     :func:`fesmsk.io.osim_rowing.rowing_osim_xml`) to ``path`` atomically; the path written.
     ``muscles``:
@@ -363,15 +406,18 @@ def write_osim(assembled, path, name: str = "fesmsk_cycle", muscles=True,
     ``muscle_set``: a shipped set's name or a muscle-set YAML path (e.g. one written by
     ``fesmsk model import-osim``); ``tendon``: ``'rigid'`` (``ignore_tendon_compliance``) or
     ``'compliant'`` (OpenSim's explicit normalised-tendon-force state, as fesmsk's
-    ``MuscleLayer(tendon='compliant')``)."""
+    ``MuscleLayer(tendon='compliant')``); ``visuals``: the meshes and ergometer primitives
+    (cycle; the STL files are copied into ``Geometry/`` beside ``path``)."""
     from fesmsk.errors import check_choice  # noqa: PLC0415
     from fesmsk.io.atomic import atomic_write_text  # noqa: PLC0415
     check_choice("tendon", tendon, ("rigid", "compliant"))
     if assembled.kind == "rowing":
-        from fesmsk.io.osim_rowing import rowing_osim_xml  # noqa: PLC0415
-        xml = rowing_osim_xml(assembled, name, muscles, muscle_set, tendon)
+        from fesmsk.io.osim_rowing import rowing_document  # noqa: PLC0415
+        xml, meshes = rowing_document(assembled, name, muscles, muscle_set, tendon, visuals)
     else:
-        xml = cycle_osim_xml(assembled, name, muscles, muscle_set, tendon)
+        xml, meshes = _cycle_document(assembled, name, muscles, muscle_set, tendon, visuals)
+    from fesmsk.io.osim_geometry import copy_meshes  # noqa: PLC0415
+    copy_meshes(meshes, path)
     return atomic_write_text(Path(path), xml + "\n")
 
 

@@ -31,13 +31,14 @@ import numpy as np
 from fesmsk.errors import InputError
 from fesmsk.io.osim_export import (_axis, _body, _body_name, _f, _frames, _joint, _muscles,
                                    _offset, _other_axes, _spatial_transform, _sub,
-                                   coordinate_name)
+                                   _xyz_body_fixed, coordinate_name)
 
 #: what the rowing export does not carry (the model's note says so too)
 NOT_CARRIED = ("fesmsk rowing export: bodies, joints, ranges, the foot-stretcher welds and the "
                "muscles (DeGrooteFregly2016Muscle, fesmsk's path points). Not carried: "
                "fesmsk's FES activation dynamics, passive joint torques, the drivetrain "
-               "(flywheel, drag, the handle's chain), meshes. The default pose is the closed "
+               "(flywheel, drag, the handle's chain). Meshes: Geometry/ beside the model. The "
+               "default pose is the closed "
                "loop at mid-rail.")
 
 #: exported body names of the ergometer joints
@@ -68,8 +69,16 @@ def _slider(jointset, name, parent_path, child_path, placement, axis):
 
 
 def rowing_osim_xml(assembled, name: str = "fesmsk_rowing", muscles=True,
-                    muscle_set: str = "gait10dof18musc", tendon: str = "rigid") -> str:
+                    muscle_set: str = "gait10dof18musc", tendon: str = "rigid",
+                    visuals: bool = True) -> str:
     """The .osim document (OpenSim 4 XML) of an assembled rowing model (module doc)."""
+    return rowing_document(assembled, name, muscles, muscle_set, tendon, visuals)[0]
+
+
+def rowing_document(assembled, name, muscles, muscle_set, tendon, visuals):
+    """(XML, mesh files referenced) of :func:`rowing_osim_xml`: the visuals on their joint's
+    body (body frame = Pinocchio joint frame), the universe's on ground
+    (:mod:`fesmsk.io.osim_geometry`)."""
     if assembled.kind != "rowing":
         raise InputError("ergometer", assembled.kind, "rowing (cycle: osim_export)")
     m, g = assembled.model, assembled.geometry
@@ -80,6 +89,7 @@ def rowing_osim_xml(assembled, name: str = "fesmsk_rowing", muscles=True,
     _sub(model, "publications", NOT_CARRIED)
     _sub(model, "length_units", "meters")
     _sub(model, "force_units", "N")
+    ground = _sub(model, "Ground", name="ground")
     bodyset = _sub(_sub(model, "BodySet", name="bodyset"), "objects")
     jointset = _sub(_sub(model, "JointSet", name="jointset"), "objects")
     if m.inertias[0].mass > 0:
@@ -122,7 +132,18 @@ def rowing_osim_xml(assembled, name: str = "fesmsk_rowing", muscles=True,
         for tag, f in (("foot", fa), ("stretcher", fb)):
             body = "/ground" if f.parentJoint == 0 else f"/bodyset/{names[f.parentJoint]}"
             _offset(fr, f"{lp.name}_{tag}", body, f.placement.translation, f.placement.rotation)
+    meshes = []
+    if visuals:
+        import pinocchio as pin  # noqa: PLC0415
+
+        from fesmsk.io.osim_geometry import add_visuals  # noqa: PLC0415
+        carriers = {b.get("name"): b for b in bodyset.findall("Body")}
+        carriers["ground"] = ground
+        meshes = add_visuals(carriers, assembled.visual_model,
+                             lambda go: (names[go.parentJoint] or "ground", pin.SE3.Identity()),
+                             _sub, _f, _xyz_body_fixed)
     if muscles:
         _muscles(model, assembled, None if muscles is True else muscles, muscle_set, tendon)
     ET.indent(doc, "\t")
-    return '<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode")
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n' + ET.tostring(doc, encoding="unicode"),
+            meshes)
