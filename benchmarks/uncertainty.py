@@ -10,6 +10,9 @@ coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
          draws; ratio = wall of the draws / N × the nominal run's wall, in the same run)
     BENCHMARK uncertainty pattern_replay draws= workers= wall_s= per_draw_s=
         (a 1 s optimal pattern at 2 rad/s replayed on N draws)
+    BENCHMARK uncertainty linearised wall_s= <metric>_sd_lin= <metric>_sd_sampled= ratio=
+        (the same pattern's delta-method band, fesmsk.studies.linearised, against the
+         sampled draws' standard deviations; goal: ≤ 2 s)
 
 Issue 20's goal for the first: 200 draws ≤ 60 s on 2 workers. Every draw compiles its own
 plant (the Ding parameters are constants of the compiled Functions): that, not the
@@ -29,13 +32,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--draws", type=int, default=200)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--skip-closed-loop", action="store_true",
+                    help="only the pattern cases (the closed-loop draws take minutes)")
     a = ap.parse_args(argv)
     from fesmsk.cli import main as cli
     from fesmsk.sim import simulate
     from fesmsk.studies.cycling_run import build_cycle_plant
     from fesmsk.studies.specs import (ControllerSpec, CyclingRun, IdentifiedSubject,
-                                      PredictiveStudy, ReferenceSpec, SubjectSpec)
-    from fesmsk.studies.uncertainty import propagate_pattern
+                                      ReferenceSpec, SubjectSpec)
 
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -48,6 +52,14 @@ def main(argv=None) -> int:
     run = CyclingRun(subject=SubjectSpec(identified=ident),
                      reference=ReferenceSpec(profile="constant", cadence_rpm=20.0),
                      controller=ControllerSpec(law="pi"), duration_s=10.0)
+    if not a.skip_closed_loop:
+        closed_loop(run, a, build_cycle_plant, simulate)
+    _pattern_cases(ident, a)
+    return 0
+
+
+def closed_loop(run, a, build_cycle_plant, simulate) -> None:
+    from fesmsk.studies.specs import CyclingRun
     t0 = time.perf_counter()
     plant, _ = build_cycle_plant(run.subject, run.ergometer, run.muscles)
     compile_s = time.perf_counter() - t0
@@ -63,16 +75,38 @@ def main(argv=None) -> int:
           f"wall_s={wall:.1f} per_draw_s={wall / a.draws:.3f} nominal_s={nominal:.2f} "
           f"compile_s={compile_s:.2f} ratio={wall / (a.draws * nominal):.2f} failed={fails} "
           f"target_60s={'met' if wall <= 60 else 'missed'}", flush=True)
+    del tr
+
+
+def _pattern_cases(ident, a) -> None:
+    from fesmsk.studies.specs import PredictiveStudy, SubjectSpec
+    from fesmsk.studies.uncertainty import propagate_pattern
     study = PredictiveStudy(subject=SubjectSpec(identified=ident), duration_s=1.0,
                             cadence_rad_s=2.0, method="shooting")
     sres = study.run()
     t0 = time.perf_counter()
-    propagate_pattern(study, sres, a.draws, 0, a.workers)
+    samp = propagate_pattern(study, sres, a.draws, 0, a.workers)
     wall = time.perf_counter() - t0
     print(f"BENCHMARK uncertainty pattern_replay draws={a.draws} workers={a.workers} "
           f"wall_s={wall:.1f} per_draw_s={wall / a.draws:.3f}", flush=True)
-    del tr
-    return 0
+    # the linearised band of the same pattern, against the sampled one (same run)
+    import numpy as np
+    from fesmsk.studies.linearised import linearised_pattern
+    from fesmsk.studies.uncertainty import pattern_of
+    t0 = time.perf_counter()
+    lin = linearised_pattern(study, pattern_of(sres))
+    lwall = time.perf_counter() - t0
+    ok = [d for d in samp["draws"] if not d["error"]]
+    parts = []
+    for k in ("mean_cadence_rad_s", "mean_muscle_power_W"):
+        sd_s = float(np.std([d[k] for d in ok], ddof=1))
+        sd_l = lin["metrics"][k]["sd"]
+        parts.append(f"{k}_sd_lin={sd_l:.3g} {k}_sd_sampled={sd_s:.3g} "
+                     f"{k}_ratio={sd_l / sd_s:.2f}")
+    print(f"BENCHMARK uncertainty linearised wall_s={lwall:.2f} {' '.join(parts)} "
+          f"p_met_lin={lin['probability_target_met']:.3f} "
+          f"p_met_sampled={samp['summary']['probability_target_met']:.3f} "
+          f"target_2s={'met' if lwall <= 2 else 'missed'}", flush=True)
 
 
 if __name__ == "__main__":

@@ -215,3 +215,84 @@ def test_robust_pattern_meets_its_scenarios(identified, tmp_path):
     import csv
     rows = list(csv.DictReader((out / "robust_controls.csv").open()))
     assert len(rows) == 7
+
+
+def test_linearised_sensitivity_equals_the_event_simulator(identified):
+    """The delta method's Jacobian (CasADi forward mode through the differentiable replay)
+    predicts what the independent event simulator (0.5 ms RK4, its own integrator) gives when
+    the subject's parameters move along the direction of largest cadence variance, Σ Jᵀ:
+    Δm_sim = m(θ̂ + εv) − m(θ̂ − εv) against 2ε J v, within 5 % (the curvature and the two
+    integrators); and the sampled-free band is m̂ ± 1.96 √(J Σ Jᵀ) (its definition, checked
+    from the block's own numbers)."""
+    import copy
+
+    from fesmsk.studies.cycling_run import build_cycle_plant
+    from fesmsk.studies.linearised import _group_columns, pattern_metrics_function
+    from fesmsk.studies.specs import PredictiveStudy, SubjectSpec
+    from fesmsk.studies.uncertainty import _apply, _parameters, replay_pattern
+    from fesmsk.plants.cycling import theta_of
+
+    ident = IdentifiedSubject.from_file(identified[1])
+    study = PredictiveStudy(subject=SubjectSpec(identified=ident), duration_s=0.3,
+                            cadence_rad_s=2.0)
+    N = 10
+    widths = np.tile([400e-6, 350e-6, 150e-6, 120e-6], (N, 1))     # quadriceps-led pattern
+    times = np.arange(N) / study.frequency_hz
+    plant, _ = build_cycle_plant(study.subject, study.ergometer, study.muscles,
+                                 ding_parameters=True)
+    x0 = plant.initial_state(0.3, 2.0)
+    f, jac = pattern_metrics_function(plant, widths, study.frequency_hz, x0)
+    th0 = theta_of(plant.spec.muscles)
+    J = np.array(jac(th0))
+    # the quadriceps block of the cadence row, in the covariance's own parameter order
+    names, mean, S = _parameters(ident.document["muscles"]["quadriceps"])
+    pairs = _group_columns(plant, {g: _parameters(r)[0]
+                                   for g, r in ident.document["muscles"].items()})
+    Jq = np.zeros(len(names))
+    for k_theta, k_cov in pairs["quadriceps"]:
+        Jq[k_cov] += J[0, k_theta]
+    v = S @ Jq / np.sqrt(Jq @ S @ Jq)                 # one standard deviation along Σ Jᵀ
+    eps = 1.0
+    sims = []
+    for sign in (+1, -1):
+        doc = copy.deepcopy(ident.document)
+        _apply(doc["muscles"]["quadriceps"], names, mean + sign * eps * v)
+        sims.append(replay_pattern(study, IdentifiedSubject(doc, "d"), times, widths, 0.3,
+                                   2.0))
+    assert not sims[0]["error"] and not sims[1]["error"]
+    d_sim = sims[0]["mean_cadence_rad_s"] - sims[1]["mean_cadence_rad_s"]
+    d_lin = 2 * eps * float(Jq @ v)
+    assert d_lin != 0.0 and abs(d_sim - d_lin) <= 0.05 * abs(d_lin), (d_sim, d_lin)
+    # the nominal differentiable replay against the event simulator's
+    m0 = np.array(f(th0)).ravel()
+    nom = replay_pattern(study, None, times, widths, 0.3, 2.0)
+    assert m0[0] == pytest.approx(nom["mean_cadence_rad_s"], abs=2e-4)
+    assert m0[1] == pytest.approx(nom["mean_muscle_power_W"], rel=5e-3)
+
+
+def test_linearised_band_of_optimise_and_zero_covariance(identified, tmp_path):
+    """``fesmsk optimise --params P --uncertainty-linearised``: summary.json ->
+    uncertainty_linearised (interval = median ± 1.96 sd, P(target met) from the normal CDF);
+    with the covariance set to zero the band collapses onto the point prediction."""
+    from fesmsk.cli import main
+    from fesmsk.studies.specs import PredictiveStudy, SubjectSpec
+    from fesmsk.studies.linearised import linearised_pattern
+    from fesmsk.studies.uncertainty import pattern_of
+    out = tmp_path / "o"
+    assert main(["optimise", "--params", str(identified[1]), "--duration-s", "0.2",
+                 "--cadence-rad-s", "2.0", "--uncertainty-linearised", "--no-progress",
+                 "--out", str(out)]) == 0
+    lin = json.loads((out / "summary.json").read_text())["uncertainty_linearised"]
+    m = lin["metrics"]["mean_cadence_rad_s"]
+    assert m["sd"] > 0 and m["ci95"] == pytest.approx(
+        [m["median"] - 1.959964 * m["sd"], m["median"] + 1.959964 * m["sd"]], rel=1e-6)
+    assert 0.0 <= lin["probability_target_met"] <= 1.0
+    doc = json.loads(identified[1].read_text())
+    for rec in doc["muscles"].values():
+        n = len(rec["covariance"]["names"])
+        rec["covariance"]["matrix"] = [[0.0] * n for _ in range(n)]
+    study = PredictiveStudy(subject=SubjectSpec(identified=IdentifiedSubject(doc, "zero")),
+                            duration_s=0.2, cadence_rad_s=2.0)
+    res = study.run()
+    z = linearised_pattern(study, pattern_of(res))["metrics"]["mean_cadence_rad_s"]
+    assert z["sd"] == 0.0 and z["ci95"][0] == z["ci95"][1] == z["median"]

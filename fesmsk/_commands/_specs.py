@@ -78,6 +78,8 @@ def _draw_fields(args, robust: bool = False) -> dict:
         kw["uncertainty_draws"] = int(args.uncertainty)
     if robust and getattr(args, "robust", None):
         kw["robust_draws"] = int(args.robust)
+    if robust and getattr(args, "uncertainty_linearised", False):
+        kw["uncertainty_linearised"] = True
     if kw:
         kw["uncertainty_seed"] = int(getattr(args, "uncertainty_seed", 0) or 0)
     return kw
@@ -130,7 +132,8 @@ CYCLING_ONLY = {"cadence_rpm": "--cadence-rpm", "reference_profile": "--referenc
                 "coulomb_nm": "--coulomb-nm", "viscous_nms_per_rad": "--viscous-nms-per-rad",
                 "cadence_rad_s": "--cadence-rad-s", "power_w": "--power-w",
                 "power_weight": "--power-weight", "periodic": "--periodic",
-                "initial_cadence_rad_s": "--initial-cadence-rad-s", "disturbance": "--disturbance"}
+                "initial_cadence_rad_s": "--initial-cadence-rad-s", "disturbance": "--disturbance",
+                "robust": "--robust", "uncertainty_linearised": "--uncertainty-linearised"}
 ROWING_ONLY_FLAGS = {"activation": "--activation", "stroke_rate_spm": "--stroke-rate-spm",
                      "attractor_variant": "--attractor-variant",
                      "attractor_gains": "--attractor-gains", "fit_stretcher": "--fit-stretcher",

@@ -86,6 +86,10 @@ def register(subparsers) -> None:
                         "scenario's mean cadence within 3 %% of the target): summary.json -> "
                         "robust (price of robustness; with --uncertainty N, P(target met) of "
                         "both patterns on N fresh draws), robust_controls.csv")
+    p.add_argument("--uncertainty-linearised", action="store_true",
+                   help="also the delta-method band of the optimal pattern (CasADi Jacobian of "
+                        "the replay times the identified covariance, about 1 s): summary.json "
+                        "-> uncertainty_linearised (with --params; docs/uncertainty.md)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--out", required=True, help="output folder")
     p.set_defaults(func=run)

@@ -45,6 +45,7 @@ from functools import lru_cache
 import casadi as ca
 import numpy as np
 
+from fesmsk.errors import InputError
 from fesmsk.muscles import curves
 from fesmsk.muscles.activation import ding2007 as d7
 from fesmsk.muscles.activation.ding2003 import DingFatigueParams
@@ -77,6 +78,42 @@ def _reference(ding: d7.Ding2007Params, spec: CyclingPlantSpec) -> tuple[float, 
     f_ref = d7.train_peak_force_N(flat, spec.reference_frequency_hz, spec.reference_pulse_width_s)
     a_ref = float(d7.pulse_amplitude(spec.reference_pulse_width_s, flat))
     return f_ref, a_ref
+
+
+#: per muscle, the entries of the ``theta`` input of ``ode_theta`` / ``input_theta``
+#: (``ding_parameters``): τ1 (s), τ2 (s), K_m, then the a(θ) coefficients a_0 … a_D (N/s, knee
+#: flexion in rad), muscle after muscle in the plant's order
+THETA_LAYOUT = ("tau1_s", "tau2_s", "km", "a_theta_poly_k")
+
+
+def theta_of(ms) -> np.ndarray:
+    """The nominal ``theta`` (:data:`THETA_LAYOUT`) of the muscles ``ms``."""
+    return np.concatenate([[m.ding.tau1_s, m.ding.tau2_s, m.ding.km, *m.ding.a_theta_poly]
+                           for m in ms])
+
+
+def _ding_theta(spec, ms):
+    """(theta symbol or None, per muscle {tau1_s, tau2_s, km, scale}): the Ding values the
+    dynamics use — numbers, or with ``spec.ding_parameters`` entries of one SX ``theta``
+    (:data:`THETA_LAYOUT`; ``scale`` is what :func:`ding2007.force_scale` reads)."""
+    if not spec.ding_parameters:
+        return None, [{"tau1_s": m.ding.tau1_s, "tau2_s": m.ding.tau2_s, "km": m.ding.km,
+                       "scale": m.ding} for m in ms]
+    if isinstance(spec.fatigue, DingFatigueParams) or not all(m.ding.a_theta_poly
+                                                              for m in ms):
+        raise InputError("ding_parameters", True, "needs a(θ) polynomials (identified "
+                         "muscles) and no Ding 2003 fatigue")
+    theta = ca.SX.sym("theta", int(sum(3 + len(m.ding.a_theta_poly) for m in ms)))
+    out, k = [], 0
+    for m in ms:
+        n = 3 + len(m.ding.a_theta_poly)
+        t = theta[k:k + n]
+        k += n
+        out.append({"tau1_s": t[0], "tau2_s": t[1], "km": t[2],
+                    "scale": {"a_scale_N_per_s": m.ding.a_scale_N_per_s,
+                              "a_theta_poly": tuple(t[3 + j] for j in range(n - 3)),
+                              "a_theta_range_rad": m.ding.a_theta_range_rad}})
+    return theta, out
 
 
 def knee_torque_forces(ms, F, J_knee: dict, qdot):
@@ -210,14 +247,16 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     acc = (tau - h) / M
 
     # --- Ding force, fatigue --------------------------------------------------------------
+    theta, ding_sym = _ding_theta(spec, ms)
     cal, dF, dfat = [], [], []
     for i, m in enumerate(ms):
         pm = m.ding
         c_i = d7.calcium_between_pulses(d[i], d[nm + i], s, pm.tauc_s)[1]
         cal.append(c_i)
-        tau1, km = (tau1_f[i], km_f[i]) if ding_fat else (pm.tau1_s, pm.km)
+        tau1, km = (tau1_f[i], km_f[i]) if ding_fat else (ding_sym[i]["tau1_s"],
+                                                          ding_sym[i]["km"])
         A_i = A[i] * a_ratio[i] if ding_fat else A[i]          # Ding 2003: A fatigues
-        dF.append(d7.force_rhs(F[i], c_i, A_i, tau1, pm.tau2_s, km))
+        dF.append(d7.force_rhs(F[i], c_i, A_i, tau1, ding_sym[i]["tau2_s"], km))
         u_i = A[i] / refs[i][1]
         if ding_fat:
             dfat.append(ding_fatigue_rhs(F[i], a_ratio[i], tau1_f[i], km_f[i], 1.0, pm.tau1_s,
@@ -243,7 +282,7 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     amp, rho, width = [], [], []
     for i, m in enumerate(ms):
         kr = knee[m.side] if m.ding.a_theta_poly else None
-        amp.append(d7.force_scale(m.ding, kr) * p[i])
+        amp.append(d7.force_scale(ding_sym[i]["scale"], kr) * p[i])
         rho.append(d7.pulse_amplitude(pw[i], m.ding, a_scale=1.0))
         width.append(m.ding.pd0_s - m.ding.pdt_s * ca.log(1.0 - p[i]))
     ang = ca.vertcat(*[q[qi[n]] for n in JOINTS])
@@ -257,7 +296,19 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     xa = ["x", "u", "d", "s"]
     outs = [acc, tau_mus, tau_pas, tau_load, tau_mus * w, act, tc_m, ang, cal, tau_cl, l_mt,
             v_mt]
+    extra = {}
+    if theta is not None:          # the parametric pair, and every function at the nominal θ
+        extra = {"ode_theta": ca.Function("cycling_ode_theta", [x, u_all, d, s, theta], [ode],
+                                          [*xa, "theta"], ["xdot"], opts),
+                 "input_theta": ca.Function("cycling_input_theta", [x, p, theta],
+                                            [ca.vertcat(*amp)], ["x", "p", "theta"], ["u"],
+                                            opts)}
+        th0 = ca.DM(theta_of(ms))
+        ode, res = ca.substitute(ode, theta, th0), ca.substitute(res, theta, th0)
+        amp = [ca.substitute(a, theta, th0) for a in amp]
+        outs = [ca.substitute(o, theta, th0) for o in outs]
     fns = {
+        **extra,
         "ode": ca.Function("cycling_ode", [x, u_all, d, s], [ode], xa, ["xdot"], opts),
         "residual": ca.Function("cycling_residual", [x, xdot, u_all, d, s], [res],
                                 ["x", "xdot", "u", "d", "s"], ["r"], opts),

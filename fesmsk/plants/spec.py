@@ -137,6 +137,10 @@ class CyclingPlantSpec:
     coulomb_smoothing_rad_s: float = 0.1
     fatigue: object = None             # Ramos2017FatigueParams or None
     check_feasibility: bool = True     # False: skip the revolution's joint-limit checks
+    #: also build ``ode_theta(x, u, d, s, theta)`` and ``input_theta(x, p, theta)`` with each
+    #: muscle's Ding τ1, τ2, K_m and a(θ) coefficients as the input ``theta``
+    #: (:data:`fesmsk.plants.cycling.THETA_LAYOUT`; sensitivities, the linearised uncertainty)
+    ding_parameters: bool = False
 
     name: str = "fes_cycling"
     source: str = ""

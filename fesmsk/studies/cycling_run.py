@@ -38,9 +38,11 @@ def controller_ts(ctrl) -> float:
     return 0.1 if (ctrl.sensor == "rothe" or ctrl.kind == "rst") else 0.02
 
 
-def build_cycle_plant(subject, cycle, muscles):
+def build_cycle_plant(subject, cycle, muscles, ding_parameters: bool = False):
     """(plant, subject summary) of a :class:`SubjectSpec` and :class:`CycleSpec`; ``muscles``
-    are the nominal Hill muscles (an identified subject brings its own)."""
+    are the nominal Hill muscles (an identified subject brings its own); ``ding_parameters``:
+    an identified subject's plant with its Ding parameters as an input too
+    (:mod:`fesmsk.studies.linearised`)."""
     from fesmsk.anthropometry import segment_table  # noqa: PLC0415
     from fesmsk.ergometers.drivetrain import Tricycle  # noqa: PLC0415
     from fesmsk.ergometers.seats import default_cycle_geometry  # noqa: PLC0415
@@ -61,7 +63,8 @@ def build_cycle_plant(subject, cycle, muscles):
     if cycle.fes_strength is not None:
         extra["fes_strength"] = cycle.fes_strength
     if ident is not None:
-        spec = identified_cycling_spec(ident, table=table, geometry=geometry, **extra)
+        spec = identified_cycling_spec(ident, table=table, geometry=geometry,
+                                       ding_parameters=ding_parameters, **extra)
     else:
         spec = nominal_cycling_spec(table, geometry, muscles=tuple(muscles), **extra)
     plant = compile_plant(spec)          # InfeasibleError -> exit 2 (cli.py)

@@ -227,6 +227,7 @@ class PredictiveStudyResult:
     codegen_used: str = "off"
     uncertainty: dict | None = None      # propagate_pattern's result (draws)
     robust: dict | None = None           # robust_pattern's result (scenario OCP)
+    linearised: dict | None = None       # linearised_pattern's block (delta method)
 
     def summary(self) -> dict:
         from fesmsk.ocp.predictive.report import summary  # noqa: PLC0415
@@ -237,6 +238,8 @@ class PredictiveStudyResult:
             summ["uncertainty"] = self.uncertainty["summary"]
         if self.robust:
             summ["robust"] = self.robust["summary"]
+        if self.linearised:
+            summ["uncertainty_linearised"] = self.linearised
         return summ
 
     def write(self, out):

@@ -446,9 +446,14 @@ class PredictiveStudy:
     uncertainty_draws: int = 0
     uncertainty_seed: int = 0
     robust_draws: int = 0
+    #: also the delta-method band of the optimal pattern (:mod:`fesmsk.studies.linearised`)
+    uncertainty_linearised: bool = False
 
     def __post_init__(self):
         _check_uncertainty(self)
+        if self.uncertainty_linearised and self.subject.identified is None:
+            raise InputError("uncertainty_linearised", True, "needs an identified subject "
+                             "(its params.json covariance)")
         if not 0.0 < self.duration_s <= 600.0:
             raise InputError("duration_s", self.duration_s, "must be in (0, 600] s")
         check_range("cadence_rad_s", self.cadence_rad_s, 0.0, 30.0, "rad/s")
@@ -468,6 +473,10 @@ class PredictiveStudy:
         optimises one pattern over K drawn subjects (:mod:`fesmsk.studies.robust`)."""
         from fesmsk.studies.predictive import run_predictive_study  # noqa: PLC0415
         res = run_predictive_study(self, progress=progress)
+        if self.uncertainty_linearised:
+            from fesmsk.studies.linearised import linearised_pattern  # noqa: PLC0415
+            from fesmsk.studies.uncertainty import pattern_of  # noqa: PLC0415
+            res.linearised = linearised_pattern(self, pattern_of(res))
         if self.robust_draws:
             from fesmsk.studies.robust import ROBUST_SEED_OFFSET, robust_pattern  # noqa: PLC0415
             res.robust = robust_pattern(self, res, self.robust_draws,
