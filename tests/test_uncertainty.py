@@ -242,7 +242,7 @@ def test_linearised_sensitivity_equals_the_event_simulator(identified):
                                  ding_parameters=True)
     x0 = plant.initial_state(0.3, 2.0)
     f, jac = pattern_metrics_function(plant, widths, study.frequency_hz, x0)
-    th0 = theta_of(plant.spec.muscles)
+    th0 = theta_of(plant.spec)
     J = np.array(jac(th0))
     # the quadriceps block of the cadence row, in the covariance's own parameter order
     names, mean, S = _parameters(ident.document["muscles"]["quadriceps"])
@@ -296,3 +296,35 @@ def test_linearised_band_of_optimise_and_zero_covariance(identified, tmp_path):
     res = study.run()
     z = linearised_pattern(study, pattern_of(res))["metrics"]["mean_cadence_rad_s"]
     assert z["sd"] == 0.0 and z["ci95"][0] == z["ci95"][1] == z["median"]
+
+
+def test_a_draw_from_the_shared_template_is_its_own_compiled_plant(identified):
+    """plant_at (one compiled template per subject, the θ-dependent Functions evaluated at
+    the draw's θ) gives the plant compile_cycling builds for the draw from scratch: ode,
+    input and outputs equal at random states (the same SX operations on the same numbers:
+    bitwise here), and the same Ding tuple and reference forces."""
+    from fesmsk.anthropometry import segment_table
+    from fesmsk.ergometers.seats import default_cycle_geometry
+    from fesmsk.plants import identified_cycling_spec
+    from fesmsk.plants.cycling import compile_cycling, plant_at
+    from fesmsk.studies.uncertainty import draw_subjects
+    ident = IdentifiedSubject.from_file(identified[1])
+    table = segment_table(ident.body()[0])
+    geo = default_cycle_geometry(table)
+    draw = draw_subjects(ident, 1, 5)[0][0]
+    spec = identified_cycling_spec(draw, table=table, geometry=geo)
+    a, b = compile_cycling(spec), plant_at(spec)
+    assert a.ding == b.ding and a.reference_force_N == b.reference_force_N
+    np.testing.assert_array_equal(a.input_scale, b.input_scale)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x = np.array(a.rest_state) + rng.uniform(0, 1, a.nx) * np.r_[6.0, 5.0, [80.0] * 4,
+                                                                     [0.0] * (a.nx - 6)]
+        u, d, s = rng.uniform(0, 3000, a.nu), rng.uniform(0, 1, a.n_data), 0.01
+        p = rng.uniform(0, 1, a.np_)
+        np.testing.assert_array_equal(np.array(a.functions["ode"](x, u, d, s)),
+                                      np.array(b.functions["ode"](x, u, d, s)))
+        np.testing.assert_array_equal(np.array(a.functions["input"](x, p)),
+                                      np.array(b.functions["input"](x, p)))
+        for oa, ob in zip(a.functions["outputs"](x, u, d, s), b.functions["outputs"](x, u, d, s)):
+            np.testing.assert_array_equal(np.array(oa), np.array(ob))

@@ -12,6 +12,7 @@ test plant. docs/plants.md has the equations and decisions.
 
 from __future__ import annotations
 
+import contextvars
 import dataclasses
 
 from fesmsk.plants.plant import Plant
@@ -31,12 +32,20 @@ def muscle_channel(muscle: str) -> str:
     return channel_of(split_side(muscle)[0])
 
 
+#: in this context, identified cycling plants are built from one compiled template per
+#: subject (:func:`fesmsk.plants.cycling.plant_at`): uncertainty draws set it
+SHARED_DING_TEMPLATES = contextvars.ContextVar("fesmsk_shared_ding_templates", default=False)
+
+
 def compile_plant(spec) -> Plant:
-    """Compile ``spec`` (cached per spec: a second call returns the same immutable plant)."""
+    """Compile ``spec`` (cached per spec: a second call returns the same immutable plant;
+    with :data:`SHARED_DING_TEMPLATES` set, an identified subject's variants share one)."""
     from fesmsk.errors import InputError  # noqa: PLC0415
 
     if isinstance(spec, CyclingPlantSpec):
-        from fesmsk.plants.cycling import compile_cycling  # noqa: PLC0415
+        from fesmsk.plants.cycling import compile_cycling, plant_at, shares_template  # noqa
+        if SHARED_DING_TEMPLATES.get() and shares_template(spec):
+            return plant_at(spec)
         return compile_cycling(spec)
     if isinstance(spec, RowingPlantSpec):
         from fesmsk.plants.rowing import compile_rowing  # noqa: PLC0415

@@ -80,39 +80,47 @@ def _reference(ding: d7.Ding2007Params, spec: CyclingPlantSpec) -> tuple[float, 
     return f_ref, a_ref
 
 
-#: per muscle, the entries of the ``theta`` input of ``ode_theta`` / ``input_theta``
-#: (``ding_parameters``): τ1 (s), τ2 (s), K_m, then the a(θ) coefficients a_0 … a_D (N/s, knee
-#: flexion in rad), muscle after muscle in the plant's order
-THETA_LAYOUT = ("tau1_s", "tau2_s", "km", "a_theta_poly_k")
+#: the ``theta`` input of the ``*_theta`` functions (``ding_parameters``): per muscle, in the
+#: plant's order, τ1 (s), τ2 (s), K_m, then the a(θ) coefficients a_0 … a_D (N/s, knee flexion
+#: in rad); after the muscles, per muscle F_ref (N) and A_ref (N/s), the activation and
+#: fatigue scales that depend on the Ding values (:func:`_reference`)
+THETA_LAYOUT = ("tau1_s", "tau2_s", "km", "a_theta_poly_k", "...", "F_ref_N", "A_ref_N_per_s")
 
 
-def theta_of(ms) -> np.ndarray:
-    """The nominal ``theta`` (:data:`THETA_LAYOUT`) of the muscles ``ms``."""
-    return np.concatenate([[m.ding.tau1_s, m.ding.tau2_s, m.ding.km, *m.ding.a_theta_poly]
-                           for m in ms])
+def theta_of(spec) -> np.ndarray:
+    """The ``theta`` (:data:`THETA_LAYOUT`) of the muscles of ``spec`` (a CyclingPlantSpec)."""
+    ms = spec.muscles
+    refs = [_reference(m.ding, spec) for m in ms]
+    return np.concatenate([np.concatenate([[m.ding.tau1_s, m.ding.tau2_s, m.ding.km,
+                                            *m.ding.a_theta_poly] for m in ms]),
+                           [fr for fr, _ in refs], [ar for _, ar in refs]])
 
 
-def _ding_theta(spec, ms):
-    """(theta symbol or None, per muscle {tau1_s, tau2_s, km, scale}): the Ding values the
-    dynamics use — numbers, or with ``spec.ding_parameters`` entries of one SX ``theta``
-    (:data:`THETA_LAYOUT`; ``scale`` is what :func:`ding2007.force_scale` reads)."""
+def _ding_theta(spec, ms, refs):
+    """(theta symbol or None, per muscle {tau1_s, tau2_s, km, scale, F_ref, A_ref}):
+    the Ding values the dynamics use — numbers, or with ``spec.ding_parameters`` entries of
+    one SX ``theta`` (:data:`THETA_LAYOUT`; ``scale`` is what ``force_scale`` reads)."""
     if not spec.ding_parameters:
         return None, [{"tau1_s": m.ding.tau1_s, "tau2_s": m.ding.tau2_s, "km": m.ding.km,
-                       "scale": m.ding} for m in ms]
+                       "scale": m.ding, "F_ref": fr, "A_ref": ar}
+                      for m, (fr, ar) in zip(ms, refs)]
     if isinstance(spec.fatigue, DingFatigueParams) or not all(m.ding.a_theta_poly
                                                               for m in ms):
         raise InputError("ding_parameters", True, "needs a(θ) polynomials (identified "
                          "muscles) and no Ding 2003 fatigue")
-    theta = ca.SX.sym("theta", int(sum(3 + len(m.ding.a_theta_poly) for m in ms)))
+    nm = len(ms)
+    n_head = int(sum(3 + len(m.ding.a_theta_poly) for m in ms))
+    theta = ca.SX.sym("theta", n_head + 2 * nm)
     out, k = [], 0
-    for m in ms:
+    for i, m in enumerate(ms):
         n = 3 + len(m.ding.a_theta_poly)
         t = theta[k:k + n]
         k += n
         out.append({"tau1_s": t[0], "tau2_s": t[1], "km": t[2],
                     "scale": {"a_scale_N_per_s": m.ding.a_scale_N_per_s,
                               "a_theta_poly": tuple(t[3 + j] for j in range(n - 3)),
-                              "a_theta_range_rad": m.ding.a_theta_range_rad}})
+                              "a_theta_range_rad": m.ding.a_theta_range_rad},
+                    "F_ref": theta[n_head + i], "A_ref": theta[n_head + nm + i]})
     return theta, out
 
 
@@ -219,7 +227,9 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
         Ft = layer.tendon_force(l_mt, v_mt, act, passive=spec.passive == "hill")
         tc_m = -Ft * dl
     else:
-        act = F * keep / ca.DM([fr for fr, _ in refs])
+        theta, ding_sym = _ding_theta(spec, ms, refs)
+        act = F * keep / (ca.DM([fr for fr, _ in refs]) if theta is None
+                          else ca.vertcat(*[ds["F_ref"] for ds in ding_sym]))
         l_mt = v_mt = ca.SX.zeros(nm)                   # no paths: joint-level actuation
         tc_m = knee_torque_forces(ms, F * keep, dict(zip("rl", pos["J_knee"])), w)
     tau_mus = ca.sum1(tc_m)
@@ -247,7 +257,8 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     acc = (tau - h) / M
 
     # --- Ding force, fatigue --------------------------------------------------------------
-    theta, ding_sym = _ding_theta(spec, ms)
+    if layer is not None:
+        theta, ding_sym = _ding_theta(spec, ms, refs)
     cal, dF, dfat = [], [], []
     for i, m in enumerate(ms):
         pm = m.ding
@@ -257,7 +268,7 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
                                                           ding_sym[i]["km"])
         A_i = A[i] * a_ratio[i] if ding_fat else A[i]          # Ding 2003: A fatigues
         dF.append(d7.force_rhs(F[i], c_i, A_i, tau1, ding_sym[i]["tau2_s"], km))
-        u_i = A[i] / refs[i][1]
+        u_i = A[i] / ding_sym[i]["A_ref"]
         if ding_fat:
             dfat.append(ding_fatigue_rhs(F[i], a_ratio[i], tau1_f[i], km_f[i], 1.0, pm.tau1_s,
                                          pm.km, dataclasses.replace(
@@ -297,13 +308,19 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     outs = [acc, tau_mus, tau_pas, tau_load, tau_mus * w, act, tc_m, ang, cal, tau_cl, l_mt,
             v_mt]
     extra = {}
-    if theta is not None:          # the parametric pair, and every function at the nominal θ
+    if theta is not None:        # the θ-dependent functions with θ an input, and each at θ
         extra = {"ode_theta": ca.Function("cycling_ode_theta", [x, u_all, d, s, theta], [ode],
                                           [*xa, "theta"], ["xdot"], opts),
+                 "residual_theta": ca.Function("cycling_residual_theta",
+                                               [x, xdot, u_all, d, s, theta], [res],
+                                               ["x", "xdot", "u", "d", "s", "theta"], ["r"],
+                                               opts),
                  "input_theta": ca.Function("cycling_input_theta", [x, p, theta],
                                             [ca.vertcat(*amp)], ["x", "p", "theta"], ["u"],
-                                            opts)}
-        th0 = ca.DM(theta_of(ms))
+                                            opts),
+                 "outputs_theta": ca.Function("cycling_outputs_theta", [x, u_all, d, s, theta],
+                                              outs, [*xa, "theta"], list(_OUTPUTS), opts)}
+        th0 = ca.DM(theta_of(spec))
         ode, res = ca.substitute(ode, theta, th0), ca.substitute(res, theta, th0)
         amp = [ca.substitute(a, theta, th0) for a in amp]
         outs = [ca.substitute(o, theta, th0) for o in outs]
@@ -346,3 +363,51 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
             [np.ones(nm), [m.ding.tau1_s for m in ms], [m.ding.km for m in ms]])
             if ding_fat else np.zeros(f.shape[0]), np.zeros(wf.shape[0])]))
 
+
+
+def _template(spec: CyclingPlantSpec) -> CyclingPlantSpec:
+    """``spec`` with the Ding values a draw changes (τ1, τ2, K_m, a(θ) coefficients, the
+    sources naming the draw) set to fixed placeholders and ``ding_parameters``: every draw of
+    one identified subject maps to the same template, compiled once (:func:`plant_at`)."""
+    def canon(m):
+        d = dataclasses.replace(m.ding, tau1_s=0.05, tau2_s=0.1, km=0.3,
+                                a_theta_poly=(1000.0,) + (0.0,) * (len(m.ding.a_theta_poly) - 1),
+                                a_scale_N_per_s=1000.0, source="template")
+        return dataclasses.replace(m, ding=d, source="template")
+    return dataclasses.replace(spec, muscles=tuple(canon(m) for m in spec.muscles),
+                               ding_parameters=True, source="template")
+
+
+def shares_template(spec) -> bool:
+    """Whether ``spec`` can be built from a compiled template (:func:`plant_at`): identified
+    knee-torque muscles with a(θ), no Ding 2003 fatigue."""
+    return (isinstance(spec, CyclingPlantSpec) and spec.actuation == "knee_torque"
+            and not spec.ding_parameters and all(m.ding.a_theta_poly for m in spec.muscles)
+            and not isinstance(spec.fatigue, DingFatigueParams))
+
+
+@lru_cache(maxsize=64)
+def plant_at(spec: CyclingPlantSpec) -> Plant:
+    """The plant of ``spec`` from the compiled template of its subject (:func:`_template`):
+    the θ-dependent Functions evaluated at ``theta_of(spec)`` (an SX graph of the template's,
+    no new mechanics), the Ding tuple and scales of ``spec``. Equal to
+    ``compile_cycling(spec)`` (tests/test_uncertainty.py) at a fraction of its build time —
+    what makes a draw of an identified subject cost its simulation only."""
+    base = compile_cycling(_template(spec))
+    th = ca.DM(theta_of(spec))
+    fns = dict(base.functions)
+    for name in ("ode", "residual", "input", "outputs"):
+        ft = base.functions[f"{name}_theta"]
+        args = [ca.SX.sym(ft.name_in(i), ft.sparsity_in(i)) for i in range(ft.n_in() - 1)]
+        out = ft.call([*args, th])
+        fns[name] = ca.Function(base.functions[name].name(), args, out,
+                                [ft.name_in(i) for i in range(ft.n_in() - 1)],
+                                [ft.name_out(i) for i in range(ft.n_out())], {"cse": True})
+    for name in ("ode_theta", "residual_theta", "input_theta", "outputs_theta"):
+        del fns[name]
+    refs = [_reference(m.ding, spec) for m in spec.muscles]
+    fw = base.nu > len(spec.muscles)
+    return dataclasses.replace(
+        base, name=spec.name, spec=spec, functions=fns, ding=tuple(m.ding for m in spec.muscles),
+        reference_force_N=tuple(fr for fr, _ in refs),
+        input_scale=np.array([a_ref for _, a_ref in refs] + ([1.0] if fw else [])))

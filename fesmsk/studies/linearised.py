@@ -110,7 +110,7 @@ def linearised_pattern(study, pattern) -> dict:
                                  ding_parameters=True)
     x0 = plant.initial_state(q0, w0)
     f, jac = pattern_metrics_function(plant, widths, study.frequency_hz, x0)
-    th0 = theta_of(plant.spec.muscles)
+    th0 = theta_of(plant.spec)
     m0 = np.array(f(th0)).ravel()
     J = np.array(jac(th0))
     cov_names, covs = {}, {}

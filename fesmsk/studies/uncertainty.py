@@ -146,10 +146,14 @@ def run_draw(run) -> dict:
     from fesmsk.errors import FesmskError  # noqa: PLC0415
     from fesmsk.studies.cycling_run import run_cycling  # noqa: PLC0415
 
+    from fesmsk.plants import SHARED_DING_TEMPLATES  # noqa: PLC0415
+    token = SHARED_DING_TEMPLATES.set(True)        # one compiled plant for every draw
     try:
         res = run_cycling(run)
     except FesmskError as exc:
         return {"error": str(exc) or type(exc).__name__}
+    finally:
+        SHARED_DING_TEMPLATES.reset(token)
     tr = res.trajectory
     t = np.arange(0.0, float(tr.t_s[-1]) + 1e-9, TRACE_DT_S)
     tg = res.targets()
@@ -232,6 +236,8 @@ def replay_pattern(study, identified, times_s, widths_s, x0_crank_rad: float,
 
     subject = study.subject if identified is None else dataclasses.replace(
         study.subject, identified=identified)
+    from fesmsk.plants import SHARED_DING_TEMPLATES  # noqa: PLC0415
+    token = SHARED_DING_TEMPLATES.set(True)        # one compiled plant for every draw
     try:
         plant, _ = build_cycle_plant(subject, study.ergometer, study.muscles)
         T = float(len(times_s)) / study.frequency_hz
@@ -242,6 +248,8 @@ def replay_pattern(study, identified, times_s, widths_s, x0_crank_rad: float,
                                         metric_windows_s=((0.0, T),)))
     except FesmskError as exc:
         return {"error": str(exc) or type(exc).__name__}
+    finally:
+        SHARED_DING_TEMPLATES.reset(token)
     w = tr.metrics["windows"][0]
     mean_w = float(np.trapezoid(tr.crank_velocity_rad_s, tr.t_s) / (tr.t_s[-1] - tr.t_s[0]))
     ok = abs(mean_w - study.cadence_rad_s) <= PATTERN_TOLERANCE_REL * study.cadence_rad_s
