@@ -31,9 +31,11 @@ def add_controller_args(p) -> None:
                    default=spec_default(ControllerSpec, "law"),
                    help="cycling: open, pi (default), pid, fuzzy, oscillator, "
                                       "rst, nmpc (model-predictive, docs/control.md); rowing: "
-                                      "constant (default), pd, fuzzy, attractor")
+                                      "constant (default), pd, fuzzy, attractor, nmpc (tracks the "
+                                      "stroke OCP's optimum, docs/control.md)")
     c.add_argument("--horizon-s", type=number(0.02, 5.0, "s"), default=None,
-                   help="nmpc: prediction horizon (default 0.5 s, one interval per pulse)")
+                   help="nmpc: prediction horizon (default 0.5 s, one interval per pulse; "
+                        "cycling and rowing)")
     c.add_argument("--nmpc-mode", choices=("rti", "full"), default=None,
                    help="nmpc: rti = one SQP iteration per pulse (default, real time), full = "
                         "iterate to convergence")

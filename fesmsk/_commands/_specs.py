@@ -130,7 +130,8 @@ CYCLING_ONLY = {"cadence_rpm": "--cadence-rpm", "reference_profile": "--referenc
                 "coulomb_nm": "--coulomb-nm", "viscous_nms_per_rad": "--viscous-nms-per-rad",
                 "cadence_rad_s": "--cadence-rad-s", "power_w": "--power-w",
                 "power_weight": "--power-weight", "periodic": "--periodic",
-                "initial_cadence_rad_s": "--initial-cadence-rad-s", "disturbance": "--disturbance"}
+                "initial_cadence_rad_s": "--initial-cadence-rad-s", "disturbance": "--disturbance",
+                "nmpc_preset": "--nmpc-preset", "model_params": "--model-params"}
 ROWING_ONLY_FLAGS = {"activation": "--activation", "stroke_rate_spm": "--stroke-rate-spm",
                      "attractor_variant": "--attractor-variant",
                      "attractor_gains": "--attractor-gains", "fit_stretcher": "--fit-stretcher",
@@ -164,7 +165,8 @@ def rowing_run(args):
         raise InputError("--controller", law, f"for rowing one of {', '.join(ROWING_LAWS)}")
     ctrl = RowingControllerSpec(law=law, **_given(
         args, "activation", "stroke_rate_spm", "attractor_variant", "attractor_gains",
-        "arm_peak_force_n", "arm_pull_s", rename={"arm_peak_force_n": "arm_peak_force_N"}))
+        "arm_peak_force_n", "arm_pull_s", "horizon_s", "nmpc_mode",
+        rename={"arm_peak_force_n": "arm_peak_force_N"}))
     return RowingRun(subject=subject_spec(args), ergometer=rowing_spec(args), controller=ctrl,
                      **_given(args, "duration_s", "max_step_s"))
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 from fesmsk.errors import InfeasibleError, InputError
@@ -104,6 +105,55 @@ def rowing_run_program(plant, ctrl):
     return program, kind, gains
 
 
+#: the NMPC's default target stroke rate (the issue's 24 strokes/min, Davoodi 2002's low end
+#: of real FES rowing)
+NMPC_STROKE_RATE_SPM = 24.0
+
+
+@lru_cache(maxsize=8)
+def nmpc_reference(model, stroke_rate_spm: float, frequency_hz: float, catch_seat_m: float):
+    """The rowing NMPC's :class:`~fesmsk.control.nmpc.rowing.StrokeReference`: the periodic
+    stroke OCP's optimum (:func:`fesmsk.studies.rowing_stroke.solve_stroke` on ``model``, the
+    OCP's plant) at ``stroke_rate_spm``, its seat and seat velocity at the pulse instants. The
+    stroke spans ``REFERENCE_MARGIN_M`` inside the state machine's Catch threshold
+    (``catch_seat_m``) to the same margin before the back stop (module docstring of
+    :mod:`fesmsk.control.nmpc.rowing`); cached per (model, rate, frequency, threshold)."""
+    import numpy as np  # noqa: PLC0415
+
+    from fesmsk.control.nmpc.rowing import REFERENCE_MARGIN_M, StrokeReference  # noqa: PLC0415
+    from fesmsk.studies.rowing_stroke import solve_stroke  # noqa: PLC0415
+    c = model.constants
+    catch = float(catch_seat_m) - REFERENCE_MARGIN_M
+    travel = c["seat_max_m"] - REFERENCE_MARGIN_M - catch
+    res = solve_stroke(model, float(stroke_rate_spm), travel,
+                       catch_offset_m=catch - c["seat_min_m"], frequency_hz=float(frequency_hz))
+    st = res.solution.states
+    seat, v = np.asarray(st["seat"], float), np.asarray(st["seat_dot"], float)
+    return StrokeReference(1.0 / float(frequency_hz), tuple(seat[:-1]), tuple(v[:-1]),
+                           source=f"periodic stroke OCP ({res.solution.status}, "
+                                  f"{stroke_rate_spm:g} strokes/min, target travel "
+                                  f"{travel:.3f} m, catch {catch:.3f} m)")
+
+
+def rowing_nmpc_program(plant, subject_spec, erg, ctrl):
+    """The :class:`~fesmsk.control.nmpc.rowing.RowingNMPCProgram` of a ``law="nmpc"``
+    :class:`RowingControllerSpec` on the simulated ``plant``: its model is the OCP's smoothed
+    plant of the same subject and ergometer, its reference the stroke OCP's optimum."""
+    from fesmsk.control.nmpc.rowing import RowingNMPCOptions, RowingNMPCProgram  # noqa
+    from fesmsk.control.rowing_loop import ArmPullProfile  # noqa: PLC0415
+    from fesmsk.control.rowing_stroke import thresholds_of_plant  # noqa: PLC0415
+    from fesmsk.control.stimulator import DingLinearStimulator  # noqa: PLC0415
+
+    model, _, _ = rowing_run_plant(subject_spec, erg, ocp=True)
+    stim = DingLinearStimulator()
+    th = thresholds_of_plant(plant)
+    rate = NMPC_STROKE_RATE_SPM if ctrl.stroke_rate_spm is None else ctrl.stroke_rate_spm
+    ref = nmpc_reference(model, float(rate), float(stim.frequency_hz), float(th.catch_seat_m))
+    arm = ArmPullProfile(peak_force_N=ctrl.arm_peak_force_N, duration_s=ctrl.arm_pull_s)
+    return RowingNMPCProgram(plant, model, stim, th, ref, arm,
+                             RowingNMPCOptions(horizon_s=ctrl.horizon_s, mode=ctrl.nmpc_mode))
+
+
 @dataclass
 class RowingResult:
     spec: object
@@ -144,6 +194,8 @@ class RowingResult:
                                    "muscle_scale": dict(plant.spec.muscle_scale),
                                    "ts_s": program.ts_s},
                    "metrics": traj.metrics}
+        if hasattr(program, "solve_statistics"):      # the NMPC's solve-time statistics
+            summary["nmpc"] = program.solve_statistics()
         write_json(out / "summary.json", summary)
         plot_rowing(cols, traj.metrics, out / "simulation.png",
                     title=f"FES rowing, {self.kind}"
@@ -156,7 +208,11 @@ def run_rowing_spec(run, progress: bool = False) -> RowingResult:
     """Simulate a :class:`~fesmsk.studies.specs.RowingRun`."""
     from fesmsk.studies.rowing import run_rowing  # noqa: PLC0415
     plant, subject, _ = rowing_run_plant(run.subject, run.ergometer)
-    program, kind, gains = rowing_run_program(plant, run.controller)
+    if run.controller.law == "nmpc":
+        program, kind, gains = rowing_nmpc_program(plant, run.subject, run.ergometer,
+                                                   run.controller), "nmpc", None
+    else:
+        program, kind, gains = rowing_run_program(plant, run.controller)
     traj = run_rowing(plant, program, run.duration_s, max_step_s=run.max_step_s,
                       progress=progress)
     return RowingResult(run, plant, program, traj, subject, kind, gains)

@@ -508,7 +508,7 @@ class RowingSpec:
             raise InputError("fes_strength", self.fes_strength, "must be in (0, 1]")
 
 
-ROWING_LAWS = ("constant", "pd", "fuzzy", "attractor")
+ROWING_LAWS = ("constant", "pd", "fuzzy", "attractor", "nmpc")
 
 
 @dataclass(frozen=True)
@@ -522,21 +522,33 @@ class RowingControllerSpec:
     re-tuned variants att and att_osc, else ``ramos2017``; att_osc re-tuned rows 24.0
     strokes/min without a stall, docs/rowing.md); Ramos's printed Table 6.3 is the named
     preset ``attractor_gains="ramos2017"`` (on fesmsk's plant ATT rows 13.4 strokes/min and
-    ATT+OSC stalls). ``stroke_rate_spm``: constant/pd pacing, or the attractor's Hopf frequency."""
+    ATT+OSC stalls). ``stroke_rate_spm``: constant/pd pacing, or the attractor's Hopf frequency,
+    or the NMPC's target rate (None: 24 strokes/min).
 
-    law: Literal["constant", "pd", "fuzzy", "attractor"] = "constant"
+    ``law="nmpc"`` (:mod:`fesmsk.control.nmpc.rowing`): model-predictive stimulation tracking
+    the periodic stroke OCP's optimum at ``stroke_rate_spm``, receding horizon ``horizon_s``,
+    ``nmpc_mode`` rti (one SQP iteration per pulse) or full; the arm pull as the other laws'."""
+
+    law: Literal["constant", "pd", "fuzzy", "attractor", "nmpc"] = "constant"
     activation: float = 0.5
     stroke_rate_spm: float | None = None
     attractor_variant: Literal["att", "att_amp", "att_osc", "att_osc_amp"] = "att_osc"
     attractor_gains: Literal["ramos2017", "fesmsk"] | None = None
     arm_peak_force_N: float = 150.0
     arm_pull_s: float = 0.6
+    horizon_s: float = 0.5
+    nmpc_mode: Literal["rti", "full"] = "rti"
 
     def __post_init__(self):
         check_range("activation", self.activation, 0.0, 1.0)
         _opt_range("stroke_rate_spm", self.stroke_rate_spm, 1.0, 60.0, "strokes/min")
         check_range("arm_peak_force_N", self.arm_peak_force_N, 0.0, 2000.0, "N")
         check_range("arm_pull_s", self.arm_pull_s, 0.05, 10.0, "s")
+        check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
+        if self.nmpc_mode not in ("rti", "full"):
+            raise InputError("nmpc_mode", self.nmpc_mode, "rti or full")
+        if self.law == "nmpc":          # the stroke OCP's range (its reference)
+            _opt_range("stroke_rate_spm", self.stroke_rate_spm, 5.0, 40.0, "strokes/min")
 
 
 @spec_type("rowing-run")

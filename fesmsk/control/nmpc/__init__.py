@@ -13,10 +13,11 @@ does not import it, and the simulator sees only the controller interface.
 
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon, condense
 from fesmsk.control.nmpc.model import IntervalModel
-from fesmsk.control.nmpc.observer import CrankEKF, ObserverTuning
+from fesmsk.control.nmpc.observer import CoordinateEKF, CrankEKF, ObserverTuning
 from fesmsk.control.nmpc.program import (NMPC_MODES, NMPC_PRESETS, NMPCOptions, NMPCProgram,
                                         preset_for)
 
-__all__ = ["IntervalModel", "LeastSquaresCost", "RecedingHorizon", "condense", "CrankEKF",
+__all__ = ["IntervalModel", "LeastSquaresCost", "RecedingHorizon", "condense", "CoordinateEKF",
+           "CrankEKF",
            "ObserverTuning", "NMPCOptions", "NMPCProgram", "NMPC_MODES", "NMPC_PRESETS",
            "preset_for"]

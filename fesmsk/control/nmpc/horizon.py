@@ -21,6 +21,10 @@ and solve it with a dense QP solver shipped with CasADi (``daqp`` by default; ``
 ``qrqp``, ``osqp``, ``proxqp`` selectable). ``full`` mode iterates to ‖Δd‖∞ < ``tol``.
 Warm start: :meth:`RecedingHorizon.shift` moves the plan one interval on (the last control
 repeated, the last state propagated by its own interval map's defect).
+
+**Known inputs.** The plant's controls are p_k = S d_k + p̄_k: ``p_fixed`` (np, N) are
+controls the NMPC does not choose but knows over the horizon (the rowing arm pull,
+:mod:`.rowing`); they enter the interval maps, not the decisions (None: zero).
 """
 
 from __future__ import annotations
@@ -139,14 +143,22 @@ class RecedingHorizon:
                                                    "a": ca.Sparsity(0, n)}, opts)
 
     # ------------------------------------------------------------------ plans
-    def initial_plan(self, xs0, k0: int, d0=None) -> HorizonPlan:
-        """A plan of constant decisions ``d0`` (default the lower bounds) rolled out from xs0."""
-        d = np.tile((self.d_lo if d0 is None else np.asarray(d0, float))[:, None], (1, self.N))
+    def _controls(self, d, p_fixed):
+        """P = S d + p̄ (module docstring, known inputs)."""
+        P = self.S @ d
+        return P if p_fixed is None else P + np.asarray(p_fixed, float)
+
+    def initial_plan(self, xs0, k0: int, d0=None, p_fixed=None) -> HorizonPlan:
+        """A plan of constant decisions ``d0`` (default the lower bounds) rolled out from xs0
+        (``d0`` may also be an (nd, N) array of decisions per interval)."""
+        d0 = self.d_lo if d0 is None else np.asarray(d0, float)
+        d = np.tile(d0[:, None], (1, self.N)) if d0.ndim == 1 else d0.copy()
+        P = self._controls(d, p_fixed)
         Xs = np.zeros((self.model.plant.nx, self.N + 1))
         Z = np.zeros((self.model.plant.nu, self.N))
         Xs[:, 0] = xs0
         for k in range(self.N):
-            Xs[:, k + 1], _, _, Z[:, k] = self.model.step(Xs[:, k], self.S @ d[:, k], k0 + k)
+            Xs[:, k + 1], _, _, Z[:, k] = self.model.step(Xs[:, k], P[:, k], k0 + k)
         return HorizonPlan(Xs, d, Z, int(k0))
 
     def shift(self, plan: HorizonPlan, steps: int = 1) -> HorizonPlan:
@@ -160,10 +172,12 @@ class RecedingHorizon:
         return HorizonPlan(Xs, d, Z, plan.k0 + s)
 
     # -------------------------------------------------------------------- SQP
-    def iterate(self, plan: HorizonPlan, xs0, ref, disturbance: float = 0.0) -> HorizonPlan:
-        """One Gauss–Newton SQP iteration from ``plan`` with x_0 = xs0 (scaled)."""
+    def iterate(self, plan: HorizonPlan, xs0, ref, disturbance: float = 0.0,
+                p_fixed=None) -> HorizonPlan:
+        """One Gauss–Newton SQP iteration from ``plan`` with x_0 = xs0 (scaled); ``p_fixed``
+        the known controls of the horizon's intervals (module docstring)."""
         N, nd, nx = self.N, self.nd, self.model.plant.nx
-        P = self.S @ plan.d
+        P = self._controls(plan.d, p_fixed)
         a, A, B, cz, Czx, Czp = self.model.linearise(plan.Xs, P, plan.Z, plan.k0)
         if disturbance:
             a = a + disturbance * self.E[None, :]
@@ -191,11 +205,11 @@ class RecedingHorizon:
                            step_norm=float(np.max(np.abs(dd))) if dd.size else 0.0)
 
     def solve(self, plan: HorizonPlan, xs0, ref, iterations: int = 1, tol: float = 1e-6,
-              disturbance: float = 0.0) -> HorizonPlan:
+              disturbance: float = 0.0, p_fixed=None) -> HorizonPlan:
         """``iterations`` SQP iterations (stopping early when ‖Δd‖∞ < ``tol``)."""
         plan = HorizonPlan(plan.Xs, plan.d, plan.Z, plan.k0)
         for _ in range(int(iterations)):
-            plan = self.iterate(plan, xs0, ref, disturbance)
+            plan = self.iterate(plan, xs0, ref, disturbance, p_fixed)
             if plan.step_norm < tol:
                 break
         return plan

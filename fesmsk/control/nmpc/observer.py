@@ -1,19 +1,23 @@
-"""Extended Kalman filter of the unmeasured plant states from the pulses applied and the crank.
+"""Extended Kalman filter of the unmeasured plant states from the pulses applied and the coordinate.
 
 The NMPC needs the full state at the next pulse: the Ding forces F_m (and their calcium,
-known from the pulse schedule), the crank angle and velocity, and the load. Only the crank
-is sensed. :class:`CrankEKF` is a discrete EKF on the *same* interval model as the NMPC
+known from the pulse schedule), the plant's coordinate q and velocity q̇ (``Plant.coordinate``:
+the crank angle of a cycle, the seat position in m of a rowing machine), and the load. Only
+q (and, on a rowing machine, the handle: ``extra_measured``) is sensed.
+:class:`CoordinateEKF` (alias :class:`CrankEKF`) is a discrete EKF on the *same* interval model as the NMPC
 (:class:`~.model.IntervalModel`: the predictive OCP's multiple-shooting interval, Ding
 forces exact between pulses), one step per stimulator pulse:
 
 - predict: x̂⁻_{k+1} = Φ(x̂_k, p_k) + E â_k, P⁻ = F P Fᵀ + Q, with F the interval's Jacobian
   ∂Φ/∂x augmented by the disturbance column E;
-- update: y_k = (crank angle, crank velocity) as the sensor chain reports them, innovation of
-  the angle wrapped to (−π, π] (a wrapped encoder angle is fine), gain K = P⁻Hᵀ(HP⁻Hᵀ+R)⁻¹,
-  Joseph-form covariance update.
+- update: y_k = (q, q̇[, extra measured states]) as the sensor chain reports them, the
+  innovation of q wrapped to (−period/2, period/2] for an angle (``period`` 2π: a wrapped
+  encoder angle is fine; None for a linear coordinate such as the rowing seat), gain
+  K = P⁻Hᵀ(HP⁻Hᵀ+R)⁻¹, Joseph-form covariance update.
 
-**Load as an offset-free disturbance.** The augmented state â (rad/s², a random walk) is an
-unknown crank acceleration added over every interval: Δθ̇ = â h, Δθ = â h²/2 (E). It absorbs
+**Load as an offset-free disturbance.** The augmented state â (rad/s² of a crank, m/s² of a
+seat: the coordinate's unit per s², a random walk) is an unknown acceleration of q added over
+every interval: Δθ̇ = â h, Δθ = â h²/2 (E). It absorbs
 an extra viscous load (Ramos 2017's 2 N·m·s/rad), a mis-identified K_m or fatigue, so the NMPC
 tracks without offset (the standard disturbance model of offset-free MPC, Pannocchia &
 Rawlings 2003). The choice of an EKF over MHE: one Jacobian per pulse, which is already
@@ -27,7 +31,7 @@ import math
 
 import numpy as np
 
-__all__ = ["CrankEKF", "ObserverTuning"]
+__all__ = ["CoordinateEKF", "CrankEKF", "ObserverTuning"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -67,13 +71,22 @@ class ObserverTuning:
         return dict(self.__dict__)
 
 
-class CrankEKF:
-    """EKF over the scaled plant state plus one load disturbance (module docstring)."""
+class CoordinateEKF:
+    """EKF over the scaled plant state plus one load disturbance (module docstring).
+
+    ``i_crank``/``i_velocity``: the state indices of q and q̇ (the names are the cycling
+    ones; on a rowing plant the seat and its velocity, with the tuning's ``sigma_crank_rad``
+    and ``q_velocity_rad_s`` read in m and m/s); ``period``: q's wrap (2π, None: not
+    wrapped); ``extra_measured``: ((state index, σ in the state's unit), …) further measured
+    states (the rowing handle), appended to y after (q, q̇)."""
 
     def __init__(self, model, i_crank: int, i_velocity: int, force_index=(), force_scale_N=(),
-                 tuning: ObserverTuning | None = None, disturbance: bool = True):
+                 tuning: ObserverTuning | None = None, disturbance: bool = True,
+                 period: float | None = TWO_PI, extra_measured=()):
         self.model, self.t = model, tuning or ObserverTuning()
         self.ic, self.iw = int(i_crank), int(i_velocity)
+        self.period = None if period is None else float(period)
+        self.extra = tuple((int(i), float(sg)) for i, sg in extra_measured)
         sc = model.x_scale
         h = model.interval_s
         nx = model.plant.nx
@@ -95,10 +108,13 @@ class CrankEKF:
             p0[-1] = self.t.p0_disturbance_rad_s2
         self.Q = np.diag(q ** 2)
         self.P0 = np.diag(p0 ** 2)
-        H = np.zeros((2, self.n))
+        H = np.zeros((2 + len(self.extra), self.n))
         H[0, self.ic], H[1, self.iw] = sc[self.ic], sc[self.iw]
+        for r, (i, _) in enumerate(self.extra):
+            H[2 + r, i] = sc[i]
         self.H = H
-        self.R = np.diag([self.t.sigma_crank_rad ** 2, self.t.sigma_velocity_rad_s ** 2])
+        self.R = np.diag([self.t.sigma_crank_rad ** 2, self.t.sigma_velocity_rad_s ** 2,
+                          *[sg ** 2 for _, sg in self.extra]])
         self.xs = np.zeros(nx)
         self.a = 0.0
         self.P = self.P0.copy()
@@ -113,12 +129,16 @@ class CrankEKF:
         """Physical state estimate."""
         return self.xs * self.model.x_scale
 
-    def update(self, crank_rad: float, velocity_rad_s: float) -> None:
-        """Correct with a measurement (angle possibly wrapped)."""
+    def update(self, crank_rad: float, velocity_rad_s: float, extra=()) -> None:
+        """Correct with a measurement of q (an angle possibly wrapped), q̇ and the
+        ``extra_measured`` states (``extra``, in their order)."""
         sc = self.model.x_scale
         th = self.xs[self.ic] * sc[self.ic]
-        innov = np.array([math.remainder(float(crank_rad) - th, TWO_PI),
-                          float(velocity_rad_s) - self.xs[self.iw] * sc[self.iw]])
+        dq = float(crank_rad) - th
+        innov = np.array([dq if self.period is None else math.remainder(dq, self.period),
+                          float(velocity_rad_s) - self.xs[self.iw] * sc[self.iw],
+                          *[float(y) - self.xs[i] * sc[i]
+                            for y, (i, _) in zip(extra, self.extra)]])
         if not np.all(np.isfinite(innov)):
             return
         PHt = self.P @ self.H.T
@@ -142,3 +162,7 @@ class CrankEKF:
             xs1 = xs1 + self.a * self.E
         self.xs = xs1
         self.P = F @ self.P @ F.T + self.Q
+
+
+#: the cycling name of :class:`CoordinateEKF` (q = the crank angle)
+CrankEKF = CoordinateEKF
