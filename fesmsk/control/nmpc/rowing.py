@@ -84,6 +84,10 @@ ROWING_OBSERVER_TUNING = ObserverTuning(sigma_crank_rad=1e-3, sigma_velocity_rad
                                         q_velocity_rad_s=2e-3, q_force_rel=2e-3,
                                         q_disturbance_rad_s2=0.2, p0_velocity_rad_s=0.1,
                                         p0_force_rel=0.2, p0_disturbance_rad_s2=1.0)
+#: what one decision drives (both legs): ``muscle`` one muscle (rect_fem, vasti, hamstrings,
+#: bifemsh: the stroke OCP's own control structure), ``group`` a muscle group (one electrode
+#: per group, as the rowing loop's commands)
+DECISIONS = ("muscle", "group")
 #: the handle position's measurement noise (m)
 HANDLE_SIGMA_M = 1e-3
 
@@ -147,7 +151,7 @@ class RowingNMPCOptions:
     seat_weight: float = 1e3
     velocity_weight: float = 1e2
     terminal_weight: float = 1e2
-    effort_weight: float = 1.0
+    effort_weight: float = 30.0
     group_effort: tuple = ()
     solve_every: int = 1
     budget_s: float | None = None
@@ -158,11 +162,13 @@ class RowingNMPCOptions:
     observer: bool = True
     startup_iterations: int = 30
     codegen: str | None = None
+    decisions: str = "muscle"
     tuning: ObserverTuning | None = field(default=None, compare=False)
 
     def __post_init__(self):
         check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
         check_choice("mode", self.mode, NMPC_MODES)
+        check_choice("decisions", self.decisions, DECISIONS)
         for n in ("seat_weight", "velocity_weight", "terminal_weight", "effort_weight"):
             check_range(n, getattr(self, n), 0.0, 1e9)
         for g, v in self.group_effort:
@@ -213,14 +219,26 @@ class RowingNMPCProgram(RowingClosedLoop):
         for i, m in enumerate(self.muscles):
             side = m.rsplit("_", 1)[1]
             self.index.setdefault(f"{plant.channels[m]}_{side}", []).append(i)
-        self.decisions = tuple(g for g in GROUPS)
-        S = np.zeros((model.np_, len(GROUPS)))
-        for j, g in enumerate(GROUPS):
-            ms = [i for i, m in enumerate(model.muscles) if model.channels[m] == g]
-            if not ms:
+        for g in GROUPS:
+            if not any(model.channels[m] == g for m in model.muscles):
                 raise InputError("plant muscles", self.muscles, f"no '{g}' muscle")
-            S[ms, j] = 1.0
+        # decision j drives the muscles cols[j] (both legs): a group, or one muscle
+        key = ((lambda m: model.channels[m]) if o.decisions == "group"
+               else (lambda m: m.rsplit("_", 1)[0]))
+        names = []
+        for m in model.muscles:
+            if model.channels[m] in GROUPS and key(m) not in names:
+                names.append(key(m))
+        self.decisions = tuple(names)
+        S = np.zeros((model.np_, len(names)))
+        for i, m in enumerate(model.muscles):
+            if model.channels[m] in GROUPS:
+                S[i, names.index(key(m))] = 1.0
         self.S = S
+        self.decision_group = tuple(next(model.channels[m] for i, m in enumerate(model.muscles)
+                                         if S[i, j] > 0) for j in range(len(names)))
+        self._group_rows = {g: [i for i, m in enumerate(model.muscles) if model.channels[m] == g]
+                            for g in GROUPS}
         self.i_arm = model.np_ - 1              # the arm force: the last control
         self.N = max(1, int(round(o.horizon_s / h)))
         self.budget_s = h if o.budget_s is None else float(o.budget_s)
@@ -233,12 +251,13 @@ class RowingNMPCProgram(RowingClosedLoop):
         self.i_h = model.state_index("handle")
         wmax = float(stimulator.max_pulse_width_us) * 1e-6
         rho_max = model.controls_of_widths(np.full(len(self.muscles), wmax))
+        self._rho_max = rho_max
         self.d_hi = np.array([float(np.min(rho_max[S[:len(self.muscles), j] > 0]))
-                              for j in range(len(GROUPS))])
-        self.d_lo = np.zeros(len(GROUPS))
+                              for j in range(len(names))])
+        self.d_lo = np.zeros(len(names))
         self._X = max(reference.travel_m, 1e-3)
         self._V = max(reference.peak_speed_m_s, 1e-2)
-        self.cost = LeastSquaresCost(self._residual, model.nx, len(GROUPS), self.N, 2, sc, S)
+        self.cost = LeastSquaresCost(self._residual, model.nx, len(names), self.N, 2, sc, S)
         forces = [model.state_index(f"F_{m}") for m in self.muscles]
         fref = list(model.reference_force_N) or [1000.0] * len(forces)
         self.ekf = CoordinateEKF(self.interval, self.i_s, self.i_v, forces, fref,
@@ -257,7 +276,7 @@ class RowingNMPCProgram(RowingClosedLoop):
         parts = [math.sqrt(o.seat_weight / N) * es[:, 1:].T,
                  math.sqrt(o.velocity_weight / N) * ev[:, 1:].T,
                  math.sqrt(o.terminal_weight) * ca.vertcat(es[:, N], ev[:, N])]
-        g = np.array([dict(o.group_effort).get(c, 1.0) for c in self.decisions])
+        g = np.array([dict(o.group_effort).get(c, 1.0) for c in self.decision_group])
         u = D / ca.repmat(ca.DM(self.d_hi), 1, N)
         parts.append(math.sqrt(o.effort_weight / (N * len(self.decisions)))
                      * ca.vec(u * ca.repmat(ca.DM(np.sqrt(g)), 1, N)))
@@ -361,11 +380,17 @@ class RowingNMPCProgram(RowingClosedLoop):
                 new = nxt
             nxt = new
         self.plan = nxt
-        uq, uh = (float(np.clip(d / hi, 0.0, 1.0)) for d, hi in zip(self.d_now, self.d_hi))
-        self.u = {"quadriceps": uq, "hamstrings": uh}
+        self.u = self.group_activation(self.d_now)
+        uq, uh = self.u["quadriceps"], self.u["hamstrings"]
         self.intensity = uq - uh
         th = float(stroke_angle_rad(seat, v, self.th.catch_m, self.th.handle_pull_m))
         self.log.append((float(t_s), STATES.index(state), th, uq, uh, self.arm_force_N))
+
+    def group_activation(self, d) -> dict:
+        """Per group, the mean over its muscles of u = ρ/ρ(p_max) (the Ding-linear
+        stimulator's intensity: the rowing metrics' commanded activation) of decisions d."""
+        u = np.clip((self.S @ np.asarray(d, float))[:len(self.muscles)] / self._rho_max, 0, 1)
+        return {g: float(np.mean(u[r])) for g, r in self._group_rows.items()}
 
     def pulse(self, t_s, q, qdot) -> np.ndarray:
         """Every muscle pulsed: the group's amplitude as the model's pulse width (an off
