@@ -17,7 +17,12 @@ strength (every muscle's force scale) × 0.7 / × 1.3, the model's nominal; ``id
 (:func:`identified_case`): a synthetic subject's identified params.json as the model, its
 truth as the plant, 20 rpm for 20 s (baseline: ``--controller pi``); ``abdulla``
 (:func:`abdulla_case`): Abdulla 2021's 35 / 45 / 55 rpm on his cycle preset, quadriceps only,
-33 Hz (max error against his ±5 rpm claim). Printed per case::
+33 Hz (max error against his ±5 rpm claim); ``rowing`` (:func:`rowing_case`): ``fesmsk
+simulate --ergometer rowing --controller nmpc`` (1.80 m / 75 kg male, ramos2017_rowing, 24
+strokes/min target, 50 Hz, 30 s) beside the re-tuned ATT+OSC (``--controller attractor``, the
+same plant and duration), printed as ``BENCHMARK nmpc rowing median_ms= p95_ms= max_ms= misses=
+stroke_rate_spm= mean_activation_q= mean_activation_h=`` and ``BASELINE att_osc rowing
+stroke_rate_spm= mean_activation_q= mean_activation_h=``. Printed per case::
 
     BENCHMARK nmpc <case> median_ms= p95_ms= max_ms= misses= rmse_200_rad_s= rmse_300_rad_s=
         mean_activation= (quadriceps γ over t1, Ramos's measure) wall_s=
@@ -125,14 +130,48 @@ def abdulla_case(rpm, mode="rti", horizon_s=0.5):
             **program.solve_statistics()}
 
 
+def rowing_case(law="nmpc", mode="rti", horizon_s=0.5, duration_s=30.0):
+    """One rowing run of the NMPC (or ``law="attractor"``: the re-tuned ATT+OSC default) on
+    the nominal subject, built from its :class:`~fesmsk.studies.specs.RowingRun` spec as the
+    command line builds it."""
+    from fesmsk.studies.specs import RowingControllerSpec, RowingRun, SubjectSpec
+
+    ctrl = (RowingControllerSpec(law="nmpc", nmpc_mode=mode, horizon_s=horizon_s)
+            if law == "nmpc" else RowingControllerSpec(law="attractor"))
+    run = RowingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
+                    controller=ctrl, duration_s=duration_s)
+    t0 = time.perf_counter()
+    res = run.run()
+    m = res.metrics
+    out = {"stroke_rate_spm": m["strokes_per_min"], "strokes": m["strokes"],
+           "stalls": m["stalls"], "q": m["mean_activation"]["quadriceps"],
+           "h": m["mean_activation"]["hamstrings"], "wall_s": time.perf_counter() - t0}
+    if hasattr(res.program, "solve_statistics"):
+        out.update(res.program.solve_statistics())
+    return out
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--cases", default=",".join([*CASES, "identified", "abdulla"]))
+    p.add_argument("--cases", default=",".join([*CASES, "identified", "abdulla", "rowing"]))
     p.add_argument("--mode", choices=("rti", "full"), default="rti")
     p.add_argument("--horizon-s", type=float, default=0.5)
     p.add_argument("--no-baseline", action="store_true", help="skip the QHG-PI runs")
     a = p.parse_args(argv)
     for case in a.cases.split(","):
+        if case == "rowing":
+            r = rowing_case("nmpc", a.mode, a.horizon_s)
+            print(f"BENCHMARK nmpc rowing median_ms={r['median_ms']:.2f} p95_ms={r['p95_ms']:.2f} "
+                  f"max_ms={r['max_ms']:.2f} misses={r['budget_misses']} "
+                  f"stroke_rate_spm={r['stroke_rate_spm']:.2f} mean_activation_q={r['q']:.3f} "
+                  f"mean_activation_h={r['h']:.3f} strokes={r['strokes']} stalls={r['stalls']} "
+                  f"mode={a.mode} horizon_s={a.horizon_s:g} wall_s={r['wall_s']:.1f}", flush=True)
+            if not a.no_baseline:
+                b = rowing_case("attractor")
+                print(f"BASELINE att_osc rowing stroke_rate_spm={b['stroke_rate_spm']:.2f} "
+                      f"mean_activation_q={b['q']:.3f} mean_activation_h={b['h']:.3f} "
+                      f"strokes={b['strokes']} stalls={b['stalls']}", flush=True)
+            continue
         if case == "abdulla":
             for rpm in (35.0, 45.0, 55.0):
                 r = abdulla_case(rpm, a.mode, a.horizon_s)
