@@ -15,7 +15,8 @@ def add_rowing_args(p) -> None:
     r.add_argument("--stroke-rate-spm", type=number(1.0, 60.0, "strokes/min"), default=None,
                    help="target stroke rate: constant/pd: the Catch waits until 60/rate s "
                         "after the last Drive started (default: no pacing); attractor: the "
-                        "Hopf frequency ω_ref = 2π rate/60 (default Table 6.3's)")
+                        "Hopf frequency ω_ref = 2π rate/60 (default Table 6.3's); nmpc: the "
+                        "stroke OCP reference's rate (default 24)")
     r.add_argument("--attractor-variant", choices=("att", "att_amp", "att_osc", "att_osc_amp"),
                    default=None, help="attractor controller (Ramos 2017 sec. 6.2.2-6.2.4): "
                    "att (eq. 6.9), att_amp (+ amplitude control eq. 6.10), att_osc (coupled "

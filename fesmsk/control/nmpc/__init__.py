@@ -5,7 +5,9 @@
   (real-time iteration or full solve);
 - :mod:`.observer` — the EKF of forces, crank and load from the pulses and the crank sensor;
 - :mod:`.program` — the FES-cycling :class:`NMPCProgram` (a
-  :class:`~fesmsk.control.stimulation.StimulationController`).
+  :class:`~fesmsk.control.stimulation.StimulationController`);
+- :mod:`.rowing` — the FES-rowing :class:`~.rowing.RowingNMPCProgram` (tracks the stroke
+  OCP's seat trajectory; the arm pull as known input).
 
 The controller uses the predictive OCP's transcription (``fesmsk.ocp.predictive``); the OCP
 does not import it, and the simulator sees only the controller interface.

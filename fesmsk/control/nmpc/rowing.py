@@ -34,10 +34,13 @@ the state machine is run forward (a copy) on the predicted seat and handle of th
 starts where the prediction passes the Handle Pull threshold; that arm force enters the
 interval maps as known controls (``p_fixed`` of :class:`~.horizon.RecedingHorizon`).
 
-**Decisions and cost.** One amplitude ρ per muscle *group* (quadriceps, hamstrings), shared by
-both legs and by the group's muscles (as the rowing loop's commands), bounded 0 … ρ(p_max) of
-the stimulator's widest pulse. u = ρ/ρ(p_max) is the Ding-linear stimulator's intensity, i.e.
-exactly the commanded activation of the rowing metrics (``mean_activation``). Over nodes
+**Decisions and cost.** One amplitude ρ per muscle (rect_fem, vasti, hamstrings, bifemsh;
+``decisions="muscle"``, the stroke OCP's own control structure) or per muscle *group*
+(quadriceps, hamstrings; ``"group"``, as the rowing loop's commands), shared by both legs,
+bounded 0 … ρ(p_max) of the stimulator's widest pulse. u = ρ/ρ(p_max) is the Ding-linear
+stimulator's intensity, i.e. the commanded activation of the rowing metrics
+(``mean_activation``: logged per group as the mean over the group's muscles). With one pulse
+per group the hamstrings' mean was 0.33 against 0.24 per muscle (docs/control.md). Over nodes
 j = 1 … N from t_{k+1}:
 
     J = w_s/N Σ ((s_j − s*_j)/X)² + w_v/N Σ ((ṡ_j − ṡ*_j)/V)²
