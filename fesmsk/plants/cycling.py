@@ -87,10 +87,11 @@ def _reference(ding: d7.Ding2007Params, spec: CyclingPlantSpec) -> tuple[float, 
 THETA_LAYOUT = ("tau1_s", "tau2_s", "km", "a_theta_poly_k", "...", "F_ref_N", "A_ref_N_per_s")
 
 
-def theta_of(spec) -> np.ndarray:
-    """The ``theta`` (:data:`THETA_LAYOUT`) of the muscles of ``spec`` (a CyclingPlantSpec)."""
+def theta_of(spec, refs=None) -> np.ndarray:
+    """The ``theta`` (:data:`THETA_LAYOUT`) of the muscles of ``spec`` (a CyclingPlantSpec;
+    ``refs``: their (F_ref, A_ref) when already computed)."""
     ms = spec.muscles
-    refs = [_reference(m.ding, spec) for m in ms]
+    refs = [_reference(m.ding, spec) for m in ms] if refs is None else refs
     return np.concatenate([np.concatenate([[m.ding.tau1_s, m.ding.tau2_s, m.ding.km,
                                             *m.ding.a_theta_poly] for m in ms]),
                            [fr for fr, _ in refs], [ar for _, ar in refs]])
@@ -394,7 +395,8 @@ def plant_at(spec: CyclingPlantSpec) -> Plant:
     ``compile_cycling(spec)`` (tests/test_uncertainty.py) at a fraction of its build time —
     what makes a draw of an identified subject cost its simulation only."""
     base = compile_cycling(_template(spec))
-    th = ca.DM(theta_of(spec))
+    refs = [_reference(m.ding, spec) for m in spec.muscles]
+    th = ca.DM(theta_of(spec, refs))
     fns = dict(base.functions)
     for name in ("ode", "residual", "input", "outputs"):
         ft = base.functions[f"{name}_theta"]
@@ -405,7 +407,6 @@ def plant_at(spec: CyclingPlantSpec) -> Plant:
                                 [ft.name_out(i) for i in range(ft.n_out())], {"cse": True})
     for name in ("ode_theta", "residual_theta", "input_theta", "outputs_theta"):
         del fns[name]
-    refs = [_reference(m.ding, spec) for m in spec.muscles]
     fw = base.nu > len(spec.muscles)
     return dataclasses.replace(
         base, name=spec.name, spec=spec, functions=fns, ding=tuple(m.ding for m in spec.muscles),
