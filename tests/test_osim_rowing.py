@@ -7,10 +7,6 @@ rowing model; OpenSim's GeometryPath against fesmsk's MuscleGeometry; OpenSim's 
 frames at fesmsk's closed-form stroke configuration (``q_from_reduced``).
 """
 
-import json
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -21,14 +17,7 @@ from fesmsk.ergometers.assembly import build_rowing_model
 from fesmsk.ergometers.rowing import RowingGeometry
 from fesmsk.io.osim_export import coordinate_name, write_osim
 
-PROBE = Path(__file__).with_name("osim_probe.py")
-
-
-def _probe(request: dict) -> dict:
-    r = subprocess.run([sys.executable, str(PROBE)], input=json.dumps(request),
-                       capture_output=True, text=True, timeout=300)
-    assert r.returncode == 0, r.stderr[-3000:]
-    return json.loads(r.stdout.strip().splitlines()[-1])
+from _osim import PROBE, probe as _probe  # noqa: E402,F401  (OpenSim in its own process)
 
 
 @pytest.fixture(scope="module")

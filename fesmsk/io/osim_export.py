@@ -298,18 +298,25 @@ def cycle_osim_xml(assembled, name: str = "fesmsk_cycle", muscles=True,
     return _cycle_document(assembled, name, muscles, muscle_set, tendon, visuals)[0]
 
 
+def model_document(name, gravity, writer: str, note: str):
+    """(OpenSimDocument, its Model element): name, gravity, credits naming the ``writer``
+    module, the ``note`` of what is not carried, SI units."""
+    doc = ET.Element("OpenSimDocument", Version="40600")
+    model = _sub(doc, "Model", name=name)
+    _sub(model, "gravity", _f(gravity))
+    _sub(model, "credits", f"fesmsk (https://pypi.org/project/fesmsk), {writer}")
+    _sub(model, "publications", note)
+    _sub(model, "length_units", "meters")
+    _sub(model, "force_units", "N")
+    return doc, model
+
+
 def _cycle_document(assembled, name, muscles, muscle_set, tendon, visuals):
     """(XML, mesh files referenced) of :func:`cycle_osim_xml`."""
     if assembled.kind != "cycle":
         raise InputError("ergometer", assembled.kind, "cycle (the rowing export: not yet)")
     m = assembled.model
-    doc = ET.Element("OpenSimDocument", Version="40600")
-    model = _sub(doc, "Model", name=name)
-    _sub(model, "gravity", _f(m.gravity.linear))
-    _sub(model, "credits", "fesmsk (https://pypi.org/project/fesmsk), fesmsk.io.osim_export")
-    _sub(model, "publications", NOT_CARRIED)
-    _sub(model, "length_units", "meters")
-    _sub(model, "force_units", "N")
+    doc, model = model_document(name, m.gravity.linear, "fesmsk.io.osim_export", NOT_CARRIED)
     bodyset = _sub(_sub(model, "BodySet", name="bodyset"), "objects")
     jointset = _sub(_sub(model, "JointSet", name="jointset"), "objects")
     # pelvis: welded at the seat, with the universe inertia (fesmsk's fixed HAT) in its frame

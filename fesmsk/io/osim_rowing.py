@@ -31,7 +31,7 @@ import numpy as np
 from fesmsk.errors import InputError
 from fesmsk.io.osim_export import (_axis, _body, _body_name, _f, _frames, _joint, _muscles,
                                    _offset, _other_axes, _spatial_transform, _sub,
-                                   _xyz_body_fixed, coordinate_name)
+                                   _xyz_body_fixed, coordinate_name, model_document)
 
 #: what the rowing export does not carry (the model's note says so too)
 NOT_CARRIED = ("fesmsk rowing export: bodies, joints, ranges, the foot-stretcher welds and the "
@@ -82,13 +82,7 @@ def rowing_document(assembled, name, muscles, muscle_set, tendon, visuals):
     if assembled.kind != "rowing":
         raise InputError("ergometer", assembled.kind, "rowing (cycle: osim_export)")
     m, g = assembled.model, assembled.geometry
-    doc = ET.Element("OpenSimDocument", Version="40600")
-    model = _sub(doc, "Model", name=name)
-    _sub(model, "gravity", _f(m.gravity.linear))
-    _sub(model, "credits", "fesmsk (https://pypi.org/project/fesmsk), fesmsk.io.osim_rowing")
-    _sub(model, "publications", NOT_CARRIED)
-    _sub(model, "length_units", "meters")
-    _sub(model, "force_units", "N")
+    doc, model = model_document(name, m.gravity.linear, "fesmsk.io.osim_rowing", NOT_CARRIED)
     ground = _sub(model, "Ground", name="ground")
     bodyset = _sub(_sub(model, "BodySet", name="bodyset"), "objects")
     jointset = _sub(_sub(model, "JointSet", name="jointset"), "objects")
