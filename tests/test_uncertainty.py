@@ -328,3 +328,35 @@ def test_a_draw_from_the_shared_template_is_its_own_compiled_plant(identified):
                                       np.array(b.functions["input"](x, p)))
         for oa, ob in zip(a.functions["outputs"](x, u, d, s), b.functions["outputs"](x, u, d, s)):
             np.testing.assert_array_equal(np.array(oa), np.array(ob))
+
+
+def test_rowing_uncertainty_cli_and_zero_covariance(identified, tmp_path):
+    """``fesmsk simulate --ergometer rowing --params P --uncertainty 2``: the seat band, the
+    draws table and summary.json -> uncertainty (stroke metrics with their intervals, P(target
+    met) against the given stroke rate); with Σ = 0 each draw is the nominal run exactly (the
+    same plant, program and integrator)."""
+    from fesmsk.cli import main
+    from fesmsk.studies.specs import RowingControllerSpec, RowingRun, SubjectSpec
+    out = tmp_path / "r"
+    assert main(["simulate", "--ergometer", "rowing", "--params", str(identified[1]),
+                 "--controller", "constant", "--activation", "0.8", "--stroke-rate-spm", "20",
+                 "--duration-s", "2", "--uncertainty", "2", "--workers", "0", "--no-progress",
+                 "--out", str(out)]) == 0
+    u = json.loads((out / "summary.json").read_text())["uncertainty"]
+    assert u["draws"] == 2 and u["failed"] == 0
+    assert {"seat_travel_m", "strokes_per_min", "mean_activation_quadriceps"} <= set(u["metrics"])
+    assert u["probability_target_met"] in (0.0, 0.5, 1.0)
+    import csv
+    rows = list(csv.DictReader((out / "uncertainty_bands.csv").open()))
+    assert rows and all(float(r["seat_p2_5_m"]) <= float(r["seat_p97_5_m"]) for r in rows)
+    doc = _with_covariance(json.loads(identified[1].read_text()), 0.0)
+    run = RowingRun(subject=SubjectSpec(identified=IdentifiedSubject(doc, "zero")),
+                    controller=RowingControllerSpec(law="constant", activation=0.8),
+                    duration_s=1.0, uncertainty_draws=2)
+    res = run.run(workers=0)
+    t = res.uncertainty["t_s"]
+    nominal = np.interp(t, res.trajectory.t_s, res.trajectory.states["seat"])
+    for q in range(3):
+        np.testing.assert_array_equal(res.uncertainty["seat_band"][q], nominal)
+    m = res.uncertainty["summary"]["metrics"]["seat_travel_m"]
+    assert m["low"] == m["median"] == m["high"] == res.metrics["seat_travel_m"]

@@ -45,7 +45,8 @@ def run(args) -> int:
 
     spec = rowing_run(args)                          # bad values: exit 2 before the lock
     outs = OutputSet(args.out, "simulate").begin()   # checked and locked before the run
-    res = spec.run(progress=not args.no_progress)
+    res = spec.run(progress=not args.no_progress, workers=getattr(args, "workers", None),
+                   scheduler=getattr(args, "scheduler", None))
     res.write(outs.tmp)
     out = outs.commit()
     report_rowing(res, out)

@@ -171,7 +171,7 @@ def rowing_run(args):
         "arm_peak_force_n", "arm_pull_s", "horizon_s", "nmpc_mode",
         rename={"arm_peak_force_n": "arm_peak_force_N"}))
     return RowingRun(subject=subject_spec(args), ergometer=rowing_spec(args), controller=ctrl,
-                     **_given(args, "duration_s", "max_step_s"))
+                     **_given(args, "duration_s", "max_step_s"), **_draw_fields(args))
 
 
 def stroke_study(args):

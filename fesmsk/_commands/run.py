@@ -75,7 +75,7 @@ def _run(args) -> int:
     # draws (cycling-run, predictive-study)
     extra = {"workers": args.workers} if kind_of(spec) in ("tuning-study", "seat-study",
                                                             "design-study", "cycling-run",
-                                                            "predictive-study") \
+                                                            "predictive-study", "rowing-run") \
         and args.workers is not None else {}
     res = spec.run(progress=not args.no_progress, **extra)
     res.write(outs.tmp)

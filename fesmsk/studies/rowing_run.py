@@ -163,6 +163,7 @@ class RowingResult:
     subject: object
     kind: str
     attractor_gains: str | None
+    uncertainty: dict | None = None          # propagate_rowing's result (draws)
 
     @property
     def metrics(self) -> dict:
@@ -174,6 +175,8 @@ class RowingResult:
         from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
         from fesmsk.studies.rowing import rowing_columns  # noqa: PLC0415
         from fesmsk.viz.rowing_plots import plot_rowing  # noqa: PLC0415
+        from fesmsk.studies.uncertainty import ROWING_DRAW_METRICS  # noqa: PLC0415
+        import numpy as np  # noqa: PLC0415
 
         out, traj, plant, program = Path(out), self.trajectory, self.plant, self.program
         s, erg, ctrl = self.spec, self.spec.ergometer, self.spec.controller
@@ -196,6 +199,19 @@ class RowingResult:
                    "metrics": traj.metrics}
         if hasattr(program, "solve_statistics"):      # the NMPC's solve-time statistics
             summary["nmpc"] = program.solve_statistics()
+        if self.uncertainty:
+            summary["uncertainty"] = self.uncertainty["summary"]
+            u = self.uncertainty
+            if u["t_s"].size:
+                lo, mid, hi = u["seat_band"]
+                write_csv(out / "uncertainty_bands.csv", columns={
+                    "time_s": u["t_s"], "seat_p2_5_m": lo, "seat_p50_m": mid,
+                    "seat_p97_5_m": hi,
+                    "seat_nominal_m": np.interp(u["t_s"], traj.t_s, traj.states["seat"])})
+            write_csv(out / "uncertainty_draws.csv",
+                      [{"draw": i, "error": d["error"],
+                        **{k: d.get("metrics", {}).get(k) for k in ROWING_DRAW_METRICS}}
+                       for i, d in enumerate(u["draws"])])
         write_json(out / "summary.json", summary)
         plot_rowing(cols, traj.metrics, out / "simulation.png",
                     title=f"FES rowing, {self.kind}"
@@ -320,6 +336,8 @@ class StrokeStudyResult:
         from fesmsk.io.opensim import write_mot  # noqa: PLC0415
         from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
         from fesmsk.viz.rowing_plots import plot_rowing  # noqa: PLC0415
+        from fesmsk.studies.uncertainty import ROWING_DRAW_METRICS  # noqa: PLC0415
+        import numpy as np  # noqa: PLC0415
 
         out, plant = Path(out), self.plant
         f, sol, m = self.result.formulation, self.result.solution, self.result.metrics

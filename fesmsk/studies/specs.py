@@ -570,14 +570,26 @@ class RowingRun:
     controller: RowingControllerSpec = field(default_factory=RowingControllerSpec)
     duration_s: float = 10.0
     max_step_s: float = 5e-4
+    #: N > 0 (an identified subject): also run N draws of the subject from its params.json
+    #: covariance (:func:`fesmsk.studies.uncertainty.propagate_rowing`)
+    uncertainty_draws: int = 0
+    uncertainty_seed: int = 0
 
     def __post_init__(self):
         check_range("duration_s", self.duration_s, 0.1, 3600.0, "s")
         check_range("max_step_s", self.max_step_s, 1e-6, 5e-3, "s")
+        _check_uncertainty(self)
 
-    def run(self, progress: bool = False):
+    def run(self, progress: bool = False, workers=None, scheduler=None):
+        """Simulate (and its ``uncertainty_draws`` on ``workers`` / a Dask ``scheduler``)."""
         from fesmsk.studies.rowing_run import run_rowing_spec  # noqa: PLC0415
-        return run_rowing_spec(self, progress=progress)
+        res = run_rowing_spec(self, progress=progress)
+        if self.uncertainty_draws:
+            from fesmsk.studies.uncertainty import propagate_rowing  # noqa: PLC0415
+            res.uncertainty = propagate_rowing(
+                dataclasses.replace(self, uncertainty_draws=0), self.uncertainty_draws,
+                self.uncertainty_seed, workers, scheduler, progress)
+        return res
 
 
 @spec_type("stroke-study")

@@ -32,8 +32,8 @@ import numpy as np
 
 from fesmsk.errors import InputError, check_range
 
-__all__ = ["draw_subjects", "propagate_cycling", "band", "interval", "QUANTILES",
-           "POSITIVE"]
+__all__ = ["draw_subjects", "propagate_cycling", "propagate_rowing", "band", "interval",
+           "QUANTILES", "POSITIVE"]
 
 #: the band's quantiles (2.5, 50, 97.5 %)
 QUANTILES = (0.025, 0.5, 0.975)
@@ -216,6 +216,77 @@ def summarise(outs: list, report: dict) -> dict:
                  probability_target_met=float(np.mean(met)) if met else None,
                  quantiles=list(QUANTILES))
     return {"summary": block, "t_s": t[:m], "cadence_band": band(C), "draws": outs}
+
+
+# ----------------------------------------------------------------- rowing runs' draws
+#: the rowing metrics carried per draw (fesmsk.studies.rowing's trajectory metrics)
+ROWING_DRAW_METRICS = ("strokes", "stalls", "strokes_per_min", "seat_travel_m",
+                       "max_seat_velocity_m_s", "mean_flywheel_power_W",
+                       "mean_muscle_power_W", "mean_activation_quadriceps",
+                       "mean_activation_hamstrings")
+#: a rowing run with a stroke-rate target meets it when it rows within this fraction of the
+#: rate without a stall
+ROWING_TOLERANCE_REL = 0.05
+
+
+def run_rowing_draw(run) -> dict:
+    """Metrics and the seat trace of one drawn :class:`RowingRun` (a pool task)."""
+    from fesmsk.errors import FesmskError  # noqa: PLC0415
+    try:
+        res = run.run()
+    except FesmskError as exc:
+        return {"error": str(exc) or type(exc).__name__}
+    tr, m = res.trajectory, res.metrics
+    t = np.arange(0.0, float(tr.t_s[-1]) + 1e-9, TRACE_DT_S)
+    flat = {k: m[k] for k in ROWING_DRAW_METRICS if k in m}
+    for g, v in (m.get("mean_activation") or {}).items():
+        flat[f"mean_activation_{g}"] = v
+    target = run.controller.stroke_rate_spm
+    if target is None and run.controller.law == "nmpc":
+        from fesmsk.studies.rowing_run import NMPC_STROKE_RATE_SPM  # noqa: PLC0415
+        target = NMPC_STROKE_RATE_SPM
+    met = None                     # no stroke-rate target: nothing to meet
+    if target is not None:
+        spm = m["strokes_per_min"]
+        met = bool(np.isfinite(spm) and not m["stalls"]
+                   and abs(spm - target) <= ROWING_TOLERANCE_REL * target)
+    return {"error": "", "t_s": t.tolist(),
+            "seat_m": np.interp(t, tr.t_s, tr.states["seat"]).tolist(),
+            "metrics": {k: (float(v) if v is not None else None) for k, v in flat.items()},
+            "target_met": met}
+
+
+def propagate_rowing(run, n: int, seed: int = 0, workers=None, scheduler=None,
+                     progress: bool = False) -> dict:
+    """Run ``n`` draws of a :class:`RowingRun` (identified subject) and summarise them: the
+    seat trace's band, per metric the median and 95 % interval of the draws where it is
+    finite (``strokes_per_min`` is NaN without two catches: counted as ``undefined``), and
+    P(target met) for a run with a stroke-rate target."""
+    if run.subject.identified is None:
+        raise InputError("--uncertainty", n, "needs an identified subject (--params)")
+    subjects, report = draw_subjects(run.subject.identified, n, seed)
+    specs = [dataclasses.replace(run, subject=dataclasses.replace(run.subject, identified=s))
+             for s in subjects]
+    outs = _map_draws(run_rowing_draw, [(s,) for s in specs], workers, scheduler, progress,
+                      "uncertainty draws")
+    ok = [o for o in outs if not o["error"]]
+    failed = [o["error"] for o in outs if o["error"]]
+    block = {**report, "failed": len(failed), "errors": sorted(set(failed))[:5],
+             "quantiles": list(QUANTILES)}
+    if not ok:
+        return {"summary": block, "t_s": np.zeros(0), "seat_band": np.zeros((3, 0)),
+                "draws": outs}
+    metrics = {}
+    for k in ok[0]["metrics"]:
+        vals = [o["metrics"].get(k) for o in ok]
+        fin = [v for v in vals if v is not None and np.isfinite(v)]
+        metrics[k] = {**(interval(fin) if fin else {}), "undefined": len(vals) - len(fin)}
+    met = [o["target_met"] for o in ok if o["target_met"] is not None]
+    m = min(len(o["t_s"]) for o in ok)
+    block.update(metrics=metrics,
+                 probability_target_met=float(np.mean(met)) if met else None)
+    return {"summary": block, "t_s": np.asarray(ok[0]["t_s"][:m]),
+            "seat_band": band(np.array([o["seat_m"][:m] for o in ok])), "draws": outs}
 
 
 # --------------------------------------------------------- an optimal pattern's draws
