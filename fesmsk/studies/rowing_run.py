@@ -336,8 +336,6 @@ class StrokeStudyResult:
         from fesmsk.io.opensim import write_mot  # noqa: PLC0415
         from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
         from fesmsk.viz.rowing_plots import plot_rowing  # noqa: PLC0415
-        from fesmsk.studies.uncertainty import ROWING_DRAW_METRICS  # noqa: PLC0415
-        import numpy as np  # noqa: PLC0415
 
         out, plant = Path(out), self.plant
         f, sol, m = self.result.formulation, self.result.solution, self.result.metrics
