@@ -73,10 +73,17 @@ def _a_max(ding: d7.Ding2007Params) -> float:
 
 def _reference(ding: d7.Ding2007Params, spec: CyclingPlantSpec) -> tuple[float, float]:
     """(F_ref, A_ref): peak force and amplitude of the strongest train at a(θ)'s maximum."""
+    return _reference_of(ding, float(spec.reference_frequency_hz),
+                         float(spec.reference_pulse_width_s))
+
+
+@lru_cache(maxsize=256)
+def _reference_of(ding: d7.Ding2007Params, frequency_hz: float, pulse_width_s: float):
+    """:func:`_reference` cached per Ding parameters (the two legs share theirs)."""
     flat = dataclasses.replace(ding, a_scale_N_per_s=_a_max(ding), a_theta_poly=(),
                                a_theta_range_rad=())
-    f_ref = d7.train_peak_force_N(flat, spec.reference_frequency_hz, spec.reference_pulse_width_s)
-    a_ref = float(d7.pulse_amplitude(spec.reference_pulse_width_s, flat))
+    f_ref = d7.train_peak_force_N(flat, frequency_hz, pulse_width_s)
+    a_ref = float(d7.pulse_amplitude(pulse_width_s, flat))
     return f_ref, a_ref
 
 
@@ -411,4 +418,5 @@ def plant_at(spec: CyclingPlantSpec) -> Plant:
     return dataclasses.replace(
         base, name=spec.name, spec=spec, functions=fns, ding=tuple(m.ding for m in spec.muscles),
         reference_force_N=tuple(fr for fr, _ in refs),
-        input_scale=np.array([a_ref for _, a_ref in refs] + ([1.0] if fw else [])))
+        input_scale=np.array([a_ref for _, a_ref in refs] + ([1.0] if fw else [])),
+        template=base, theta=tuple(float(v) for v in np.array(th).ravel()))

@@ -73,6 +73,11 @@ class Plant:
     coordinate: str = "crank"                           # the mechanism's coordinate state
     kind: Ergometer = Ergometer.CYCLE                   # the ergometer (one name everywhere)
     constants: Mapping = field(default_factory=dict)    # named scalars of the build (SI)
+    #: a plant derived from a compiled template (fesmsk.plants.cycling.plant_at): the
+    #: template, whose ``ode_theta`` at ``theta`` is this plant's ode (the simulator may
+    #: integrate the template's compiled substep instead of this plant's VM one)
+    template: object = None
+    theta: tuple = ()
 
     def __post_init__(self):
         object.__setattr__(self, "kind", Ergometer.of(self.kind))
