@@ -47,15 +47,27 @@ CASES = {"none": (), "noise": ("noise=5",), "load": ("load=2",),
          "strength-30": ("strength=0.7",), "strength+30": ("strength=1.3",)}
 
 
-def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5):
-    from fesmsk.sim import simulate
+#: cases of the NMPC's own options on the undisturbed protocol: ControllerSpec fields of the
+#: NMPC run (and of the QHG-PI baseline: the same sensor)
+OPTION_CASES = {"rothe": {"sensor": "rothe"}, "no-preview": {"nmpc_preview": False}}
+
+
+def ramos_run(law="nmpc", mode="rti", horizon_s=0.5, dist=(), **fields):
+    """The Ramos-protocol :class:`~fesmsk.studies.specs.CyclingRun` of the NMPC (or the
+    QHG-PI preset), ``fields`` further ControllerSpec fields."""
     from fesmsk.studies.specs import ControllerSpec, CyclingRun, ReferenceSpec, SubjectSpec
 
-    ctrl = (ControllerSpec(law="nmpc", nmpc_mode=mode, horizon_s=horizon_s) if law == "nmpc"
-            else ControllerSpec(preset="qhg-pi"))
-    run = CyclingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
-                     reference=ReferenceSpec(profile="ramos2017"), controller=ctrl,
-                     disturbances=dist).resolved()
+    ctrl = (ControllerSpec(law="nmpc", nmpc_mode=mode, horizon_s=horizon_s, **fields)
+            if law == "nmpc" else ControllerSpec(preset="qhg-pi", **fields))
+    return CyclingRun(subject=SubjectSpec(height_m=1.80, mass_kg=75.0, sex="male"),
+                      reference=ReferenceSpec(profile="ramos2017"), controller=ctrl,
+                      disturbances=dist).resolved()
+
+
+def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5, **fields):
+    from fesmsk.sim import simulate
+
+    run = ramos_run(law, mode, horizon_s, dist, **fields)
     plant, _, program, opts, _ = run.build()
     t0 = time.perf_counter()
     tr = simulate(plant, program, opts)
@@ -66,6 +78,74 @@ def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5):
            "wall_s": wall}
     if hasattr(program, "solve_statistics"):
         out.update(program.solve_statistics())
+    return out
+
+
+def ocp_lower_bound_case(mode="rti", horizon_s=0.5, windows_s=((14.0, 19.0), (24.0, 29.0))):
+    """The offline OCP of the NMPC's cost on each metric window (:meth:`~fesmsk.control.nmpc.
+    NMPCProgram.offline_optimum`): from the closed-loop NMPC run's true state at the window's
+    start, the whole reference known, no disturbance, no observer, no delay, one horizon of
+    the window's 175 pulses (the 30 s protocol is 1050 pulses × 6 channels: one dense
+    condensed QP of 6300 decisions is too big, so the two 5 s metric windows, where the
+    effort is measured, are solved). Returns per window the NMPC's realised cost and the
+    OCP's (total and parts, the same weights and per-node normalisation), the cadence RMSE
+    at the pulse nodes (the OCP's in its own model) and the group γ (Ramos's measure,
+    :func:`fesmsk.sim.metrics.group_activation`) over the same pulses for the NMPC, the OCP
+    and QHG-PI."""
+    import dataclasses
+    import types
+
+    import numpy as np
+
+    from fesmsk.sim import simulate
+    from fesmsk.sim.metrics import group_activation
+
+    run = ramos_run("nmpc", mode, horizon_s)
+    plant, _, prog, opts, _ = run.build()
+    h = prog.ts_s
+    opts = dataclasses.replace(opts, output_dt_s=h)     # the states at every pulse node
+    tr = simulate(plant, prog, opts)
+    brun = ramos_run("pi")
+    bplant, _, bprog, bopts, _ = brun.build()
+    btr = simulate(bplant, bprog, bopts)
+    full = 100.0 * run.controller.us_per_percent * 1e-6
+    chans = prog.channel_muscles
+
+    def gamma(t, widths):
+        pl = types.SimpleNamespace(t_s=np.asarray(t), width_s=np.asarray(widths),
+                                   muscles=list(plant.muscles))
+        return {g: v["mean"] for g, v in
+                group_activation(pl, chans, full, t[0], t[-1]).items()}
+
+    def pulses_at(pl, ti):
+        idx = [int(np.argmin(np.abs(pl.t_s - t))) for t in ti]
+        assert np.max(np.abs(pl.t_s[idx] - ti)) < 1e-9
+        return pl.width_s[idx]
+
+    out = []
+    i_w = prog.i_w
+    for t0, t1 in windows_s:
+        k0, n = int(round(t0 / h)), int(round((t1 - t0) / h))
+        ti = (k0 + np.arange(n + 1)) * h
+        idx = [int(np.argmin(np.abs(tr.t_s - t))) for t in ti]
+        X = np.array([tr.states[s][idx] for s in plant.state_names])
+        w_n = pulses_at(tr.pulses, ti[:-1])
+        d_n = prog.decisions_of_widths(w_n)
+        ref = prog._ref_nodes(k0, n, True).ravel()
+        c_n = prog.window_cost(X, d_n, k0, parts=True)
+        c0 = time.perf_counter()
+        plan = prog.offline_optimum(X[:, 0], k0, n, d_guess=d_n)
+        wall = time.perf_counter() - c0
+        Xo = plan.Xs * prog.x_scale[:, None]
+        c_o = prog.window_cost(Xo, plan.d, k0, parts=True)
+        # the OCP's pulses as the NMPC delivers a decision (ũ under off_below: no pulse)
+        w_o = np.array([prog.widths_of(plan.d[:, j]) for j in range(n)])
+        out.append({"t0_s": t0, "t1_s": t1, "cost_nmpc": c_n, "cost_ocp": c_o,
+                    "rmse_nmpc_rad_s": float(np.sqrt(np.mean((X[i_w, 1:] - ref[1:]) ** 2))),
+                    "rmse_ocp_rad_s": float(np.sqrt(np.mean((Xo[i_w, 1:] - ref[1:]) ** 2))),
+                    "gamma_nmpc": gamma(ti[:-1], w_n), "gamma_ocp": gamma(ti[:-1], w_o),
+                    "gamma_qhg_pi": gamma(ti[:-1], pulses_at(btr.pulses, ti[:-1])),
+                    "qps": plan.iterations, "wall_s": wall})
     return out
 
 
@@ -153,7 +233,8 @@ def rowing_case(law="nmpc", mode="rti", horizon_s=0.5, duration_s=30.0):
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--cases", default=",".join([*CASES, "identified", "abdulla", "rowing"]))
+    p.add_argument("--cases", default=",".join([*CASES, *OPTION_CASES, "ocp_lower_bound",
+                                                "identified", "abdulla", "rowing"]))
     p.add_argument("--mode", choices=("rti", "full"), default="rti")
     p.add_argument("--horizon-s", type=float, default=0.5)
     p.add_argument("--no-baseline", action="store_true", help="skip the QHG-PI runs")
@@ -180,6 +261,40 @@ def main(argv=None) -> int:
                       f"misses={r['budget_misses']} mean_rpm={r['mean_rpm']:.2f} "
                       f"max_error_rpm={r['max_error_rpm']:.2f} within_5rpm="
                       f"{'yes' if r['max_error_rpm'] <= 5 else 'no'}", flush=True)
+            continue
+        if case == "ocp_lower_bound":
+            for w in ocp_lower_bound_case(a.mode, a.horizon_s):
+                cn, co = w["cost_nmpc"], w["cost_ocp"]
+                g = " ".join(f"gamma_{k[0]}_nmpc/ocp/qhg-pi={w['gamma_nmpc'][k]:.3f}/"
+                             f"{w['gamma_ocp'][k]:.3f}/{w['gamma_qhg_pi'][k]:.3f}"
+                             for k in w["gamma_nmpc"])
+                print(f"BENCHMARK nmpc ocp_lower_bound window={w['t0_s']:g}-{w['t1_s']:g}s "
+                      f"cost_nmpc={cn['total']:.3f} cost_ocp={co['total']:.3f} "
+                      f"ratio={co['total'] / cn['total']:.3f} "
+                      f"tracking_nmpc/ocp={cn['cadence'] + cn['terminal']:.3f}/"
+                      f"{co['cadence'] + co['terminal']:.3f} "
+                      f"effort_nmpc/ocp={cn['effort']:.3f}/{co['effort']:.3f} "
+                      f"coactivation_nmpc/ocp={cn['coactivation']:.3f}/{co['coactivation']:.3f} "
+                      f"rmse_nmpc/ocp_rad_s={w['rmse_nmpc_rad_s']:.4f}/{w['rmse_ocp_rad_s']:.4f} "
+                      f"{g} qps={w['qps']} ocp_wall_s={w['wall_s']:.1f}", flush=True)
+            continue
+        if case in OPTION_CASES:
+            f = OPTION_CASES[case]
+            r = run_case((), "nmpc", a.mode, a.horizon_s, **f)
+            print(f"BENCHMARK nmpc {case} median_ms={r['median_ms']:.2f} "
+                  f"p95_ms={r['p95_ms']:.2f} max_ms={r['max_ms']:.2f} "
+                  f"misses={r['budget_misses']} rmse_200_rad_s={r['rmse_200_rad_s']:.4f} "
+                  f"rmse_300_rad_s={r['rmse_300_rad_s']:.4f} "
+                  f"mean_activation={r['mean_activation']:.3f} mode={a.mode} "
+                  f"horizon_s={a.horizon_s:g} wall_s={r['wall_s']:.1f}", flush=True)
+            bf = {k: v for k, v in f.items() if k == "sensor"}
+            if not a.no_baseline:
+                b = run_case((), "pi", **bf)
+                print(f"BASELINE qhg-pi {case} rmse_200_rad_s={b['rmse_200_rad_s']:.4f} "
+                      f"rmse_300_rad_s={b['rmse_300_rad_s']:.4f} "
+                      f"mean_activation={b['mean_activation']:.3f}  ratio nmpc/qhg-pi RMSE "
+                      f"200: {r['rmse_200_rad_s'] / b['rmse_200_rad_s']:.2f}, 300: "
+                      f"{r['rmse_300_rad_s'] / b['rmse_300_rad_s']:.2f}", flush=True)
             continue
         if case == "identified":
             r = identified_case(a.mode, a.horizon_s)

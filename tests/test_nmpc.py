@@ -275,3 +275,120 @@ def test_nmpc_weighting_follows_the_plant_channels():
     d = NMPCOptions()
     assert {"effort_weight": d.effort_weight, "group_effort": d.group_effort} == \
         NMPC_PRESETS["quad-sparing"]
+
+
+def test_rothe_tuning_and_an_angle_only_update():
+    """Rothe's encoder (10 bits, truncating): the EKF's angle noise is one count's uniform
+    error, σ = (2π/1024)/√12, centred by + half a count; its filtered cadence is not used
+    (σ = inf), so an update equals the scalar Kalman update of the angle row alone, written
+    out here by hand (K = P hᵀ/(h P hᵀ + r))."""
+    from fesmsk.control.sensors import NoisySensor, RotheEncoder
+
+    c = 2 * math.pi / 1024
+    t = ObserverTuning.for_sensor(RotheEncoder())
+    assert t.sigma_crank_rad == pytest.approx(c / math.sqrt(12.0), rel=1e-12)
+    assert t.angle_offset_rad == pytest.approx(c / 2, rel=1e-12)
+    assert math.isinf(t.sigma_velocity_rad_s) and t.describe()["sigma_velocity_rad_s"] is None
+    tn = ObserverTuning.for_sensor(NoisySensor(RotheEncoder(), 5.0))
+    assert tn.sigma_crank_rad ** 2 == pytest.approx(c * c / 12 + math.radians(5) ** 2 / 3)
+
+    plant = _toy_plant(np.array([[0.0, 1.0], [0.0, -0.3]]), np.array([[0.0], [1.0]]))
+    m = IntervalModel(plant, 1, 0.05, codegen="off")
+    ekf = CrankEKF(m, 0, 1, tuning=t)
+    ekf.reset(np.array([1.0, 2.0]))
+    ekf.P = np.array([[0.04, 0.01, 0.0], [0.01, 0.09, 0.002], [0.0, 0.002, 0.5]])
+    P0, y = ekf.P.copy(), 1.03
+    ekf.update(y, 123.0)                               # the velocity value is never read
+    hrow = np.array([1.0, 0.0, 0.0])
+    K = P0 @ hrow / (hrow @ P0 @ hrow + t.sigma_crank_rad ** 2)
+    innov = y + c / 2 - 1.0
+    np.testing.assert_allclose(ekf.xs, np.array([1.0, 2.0]) + K[:2] * innov, rtol=1e-12)
+    assert ekf.a == pytest.approx(K[2] * innov, rel=1e-12)
+    np.testing.assert_allclose(ekf.P, P0 - np.outer(K, hrow @ P0), atol=1e-14)
+
+
+def test_nmpc_with_rothe_sensor_cli(tmp_path):
+    """``--controller nmpc --sensor rothe``: the EKF predicts at every pulse and updates
+    with the encoder's angle every 0.1 s; 3 s at 40 rpm from rest at 40 rpm: every pulse
+    solved, the 1.5–3 s cadence RMSE under 0.08 rad/s (measured 0.033 over 2–4 s, against
+    0.05 asserted for the ideal sensor above: the observer only sees 0.35° counts at 10 Hz)
+    and the mean within 2 % of 40 rpm."""
+    from fesmsk.cli import main
+
+    out = tmp_path / "rothe"
+    assert main(["simulate", "--height-m", "1.8", "--mass-kg", "75", "--sex", "male",
+                 "--controller", "nmpc", "--sensor", "rothe", "--horizon-s", "0.2",
+                 "--cadence-rpm", "40", "--duration-s", "3", "--out", str(out)]) == 0
+    s = json.loads((out / "summary.json").read_text())
+    assert s["sensor"]["kind"] == "RotheEncoder" and s["sensor"]["ts_s"] == 0.1
+    assert "angle only, every 0.1 s" in s["controller"]["observer"]
+    assert s["nmpc"]["solves"] == 106 and s["nmpc"]["qp_failures"] == 0
+    assert s["metrics"]["rmse_rad_s"] < 0.08
+    assert s["metrics"]["mean_rpm"] == pytest.approx(40.0, rel=0.02)
+
+
+def test_no_preview_holds_the_current_reference():
+    """``preview=False``: the horizon's reference is the value at the solving pulse k0 − 1,
+    held; with preview the nodes read Ramos's profile ahead across its 200 → 300°/s step at
+    20 s (the profile's definition, docs/control.md)."""
+    import types
+
+    from fesmsk.control.stimulation import reference_value
+    from fesmsk.control.profiles import reference_profile
+
+    prof = reference_profile("ramos2017")
+    for preview in (True, False):
+        ns = types.SimpleNamespace(N=18, ts_s=H, options=NMPCOptions(preview=preview),
+                                   reference_at=lambda t: reference_value(prof, t))
+        k0 = int(round(19.8 / H))
+        r = NMPCProgram._ref_nodes(ns, k0).ravel()
+        if preview:
+            assert r[0] == pytest.approx(math.radians(200)) and r[-1] == pytest.approx(
+                math.radians(300))
+        else:
+            np.testing.assert_allclose(r, math.radians(200), rtol=1e-12)
+    with pytest.raises(Exception, match="nmpc_preview"):
+        from fesmsk.studies.specs import ControllerSpec
+        ControllerSpec(law="nmpc", nmpc_preview="no")
+
+
+def test_offline_optimum_is_a_stationary_point(ramos):
+    """The offline OCP of the NMPC's cost (6 pulses from a rolling start at 4 rad/s under the
+    200°/s reference): two starts reach the same cost, and finite differences of the
+    rollout cost (every interval integrated from x0) certify the optimum: ∂J/∂d ≈ 0 on free
+    decisions, ≥ 0 at the lower bound, ≤ 0 at the upper (projected gradient under 1e-3 of
+    the cost's scale)."""
+    from fesmsk.control.sensors import IdealSensor
+    from fesmsk.control.stimulator import Stimulator
+
+    plant, ref, _ = ramos
+    prog = NMPCProgram(plant, CHANNELS, IdealSensor(H), Stimulator(), ref,
+                       NMPCOptions(horizon_s=0.1, codegen="off", startup_iterations=1))
+    n, x0 = 6, plant.initial_state(0.4, 4.0)
+    a = prog.offline_optimum(x0, 0, n, iterations=200, tol=1e-9)
+    b = prog.offline_optimum(x0, 0, n, iterations=200, tol=1e-9,
+                             d_guess=np.tile(prog.d_lo[:, None], (1, n)))
+    assert a.cost == pytest.approx(b.cost, rel=1e-4)
+    assert a.cost == pytest.approx(prog.window_cost(a.Xs * prog.x_scale[:, None], a.d, 0),
+                                   rel=1e-9)
+
+    def J(d):
+        X = np.zeros((plant.nx, n + 1))
+        X[:, 0] = x0 / prog.x_scale
+        for k in range(n):
+            X[:, k + 1], *_ = prog.interval.step(X[:, k], prog.S @ d[:, k], k)
+        return prog.window_cost(X * prog.x_scale[:, None], d, 0)
+
+    eps, worst = 1e-6, 0.0
+    for j in range(n):
+        for i in range(len(prog.decisions)):
+            dp, dm = a.d.copy(), a.d.copy()
+            dp[i, j] += eps
+            dm[i, j] -= eps
+            g = (J(dp) - J(dm)) / (2 * eps)
+            if a.d[i, j] <= prog.d_lo[i] + 1e-7:
+                g = min(g, 0.0)
+            elif a.d[i, j] >= prog.d_hi[i] - 1e-7:
+                g = max(g, 0.0)
+            worst = max(worst, abs(g))
+    assert worst < 1e-3 * max(1.0, a.cost)

@@ -42,6 +42,11 @@ def add_controller_args(p) -> None:
     c.add_argument("--nmpc-preset", choices=("quad-sparing", "tracking"), default=None,
                    help="nmpc weighting: quad-sparing (quadriceps effort x 20, the default with "
                         "Q, H and G channels) or tracking (the default otherwise)")
+    c.add_argument("--no-nmpc-preview", dest="nmpc_preview", action="store_false",
+                   default=spec_default(ControllerSpec, "nmpc_preview"),
+                   help="nmpc (cycling): hold the reference at its current value over the "
+                        "horizon instead of reading the known profile ahead (the seed "
+                        "controllers' information)")
     c.add_argument("--model-params", default=None, metavar="PARAMS_JSON", type=input_path,
                    help="nmpc: the identified subject the controller predicts with (default: "
                         "the simulated subject without the run's disturbances)")

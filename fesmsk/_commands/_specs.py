@@ -55,7 +55,7 @@ def controller_spec(args, tuned: dict | None = None):
                 "braking_gain", "anti_windup", "ts_s", "channels", "delay_s", "frequency_hz",
                 "max_pulse_width_us", "us_per_percent", "hill_climb", "hill_climb_step_deg",
                 "sensor", "filter_s", "seed", "horizon_s", "nmpc_mode", "nmpc_preset",
-                rename={"controller": "law", "controller_base": "base",
+                "nmpc_preview", rename={"controller": "law", "controller_base": "base",
                         "controller_preset": "preset",
                         "a_c1": "a_c1_rad_s"})
     if getattr(args, "model_params", None) is not None:
@@ -163,6 +163,9 @@ def rowing_run(args):
     """:class:`RowingRun` of ``fesmsk simulate --ergometer rowing``'s flags."""
     from fesmsk.studies.specs import ROWING_LAWS, RowingControllerSpec, RowingRun  # noqa
     refuse_other_ergometer(args, CYCLING_ONLY, "rowing")
+    if getattr(args, "nmpc_preview", True) is False:
+        raise InputError("--no-nmpc-preview", True, "applies to --ergometer cycle only, not "
+                         "rowing (the rowing NMPC tracks its periodic stroke reference)")
     law = getattr(args, "controller", None) or "constant"
     if law not in ROWING_LAWS:
         raise InputError("--controller", law, f"for rowing one of {', '.join(ROWING_LAWS)}")

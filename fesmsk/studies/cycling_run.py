@@ -126,9 +126,6 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
     from fesmsk.control.build import plant_channels  # noqa: PLC0415
     from fesmsk.control.stimulator import Stimulator, channel_set  # noqa: PLC0415
 
-    if ctrl.sensor != "ideal":
-        raise InputError("sensor", ctrl.sensor, "ideal with the nmpc controller (Rothe's "
-                         "encoder chain samples at 0.1 s, the NMPC at every pulse)")
     if ctrl.hill_climb is not None:
         raise InputError("hill_climb", ctrl.hill_climb, "not with the nmpc controller")
     if ctrl.model is not None:
@@ -137,13 +134,17 @@ def build_nmpc(ctrl, plant, profile, disturbances: dict, model=None, subject=Non
     elif model is None:
         model = plant
     stim = Stimulator(ctrl.max_pulse_width_us, ctrl.us_per_percent, ctrl.frequency_hz)
-    sensor = sensor_of(ctrl, plant, 1.0 / ctrl.frequency_hz, disturbances)
+    # the ideal sensor at every pulse; Rothe's chain at its own rate (0.1 s or ``ts_s``): the
+    # NMPC's EKF predicts at every pulse and updates when a measurement arrives
+    sensor = sensor_of(ctrl, plant, controller_ts(ctrl) if ctrl.sensor == "rothe"
+                       else 1.0 / ctrl.frequency_hz, disturbances)
     chans = tuple(f"{c}_{s}" for s in ("r", "l") for c in channel_set(ctrl.channels)
                   if c in plant_channels(model))
     preset = ctrl.nmpc_preset or preset_for({c.rsplit("_", 1)[0] for c in chans})
     return NMPCProgram(model, chans, sensor, stim, profile,
                        NMPCOptions(horizon_s=ctrl.horizon_s, mode=ctrl.nmpc_mode,
-                                   preset=preset, **NMPC_PRESETS[preset]))
+                                   preset=preset, preview=ctrl.nmpc_preview,
+                                   **NMPC_PRESETS[preset]))
 
 
 def sensor_of(ctrl, plant, ts_s: float, disturbances: dict):

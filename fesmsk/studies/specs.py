@@ -240,8 +240,11 @@ class ControllerSpec:
     ``law="nmpc"`` (:mod:`fesmsk.control.nmpc`): receding horizon ``horizon_s``, ``nmpc_mode``
     rti (one SQP iteration per pulse) or full; ``nmpc_preset`` its weighting (None: quad-sparing
     on a plant with quadriceps, hamstrings and gluteals, else tracking); ``model`` the identified subject the controller
-    predicts with (None: the simulated subject without the run's disturbances); windows,
-    gains and ``ts_s`` do not apply (it samples at every pulse)."""
+    predicts with (None: the simulated subject without the run's disturbances);
+    ``nmpc_preview`` reads the reference ahead over the horizon (False: holds its current
+    value, as the seed controllers see it); windows and gains do not apply; it samples at
+    every pulse, and ``ts_s`` is only the sample time of Rothe's sensor (``sensor="rothe"``,
+    default 0.1 s), whose angle its observer reads at that rate."""
 
     law: Literal["open", "pi", "pid", "fuzzy", "oscillator", "rst", "nmpc"] = "pi"
     base: Literal["verified", "rothe-windows"] = "verified"
@@ -268,10 +271,13 @@ class ControllerSpec:
     horizon_s: float = 0.5
     nmpc_mode: Literal["rti", "full"] = "rti"
     nmpc_preset: Literal["quad-sparing", "tracking"] | None = None
+    nmpc_preview: bool = True
     model: IdentifiedSubject | None = None
 
     def __post_init__(self):
         check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
+        if not isinstance(self.nmpc_preview, bool):
+            raise InputError("nmpc_preview", self.nmpc_preview, "true or false")
         if self.nmpc_mode not in ("rti", "full"):
             raise InputError("nmpc_mode", self.nmpc_mode, "rti or full")
         if self.nmpc_preset not in (None, "quad-sparing", "tracking"):

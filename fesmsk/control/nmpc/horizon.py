@@ -173,9 +173,11 @@ class RecedingHorizon:
 
     # -------------------------------------------------------------------- SQP
     def iterate(self, plan: HorizonPlan, xs0, ref, disturbance: float = 0.0,
-                p_fixed=None) -> HorizonPlan:
+                p_fixed=None, regularisation: float = REGULARISATION) -> HorizonPlan:
         """One Gauss–Newton SQP iteration from ``plan`` with x_0 = xs0 (scaled); ``p_fixed``
-        the known controls of the horizon's intervals (module docstring)."""
+        the known controls of the horizon's intervals (module docstring); ``regularisation``
+        μ relative to the Hessian's mean diagonal (a Levenberg–Marquardt damping when
+        larger)."""
         N, nd, nx = self.N, self.nd, self.model.plant.nx
         P = self._controls(plan.d, p_fixed)
         a, A, B, cz, Czx, Czp = self.model.linearise(plan.Xs, P, plan.Z, plan.k0)
@@ -186,7 +188,7 @@ class RecedingHorizon:
         J = JX @ G + JD
         r0 = R + JX @ h
         H = J.T @ J
-        H[np.diag_indices_from(H)] += REGULARISATION * max(float(np.mean(np.diag(H))), 1e-12)
+        H[np.diag_indices_from(H)] += regularisation * max(float(np.mean(np.diag(H))), 1e-12)
         g = J.T @ r0
         lo = (self.d_lo[:, None] - plan.d).ravel(order="F")
         hi = (self.d_hi[:, None] - plan.d).ravel(order="F")

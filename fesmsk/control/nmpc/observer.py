@@ -43,12 +43,17 @@ class ObserverTuning:
     1e-3 rad, 5e-3 rad/s; Ramos's noise, uniform ±5° on the angle and ±5°/s on the velocity
     (:class:`~fesmsk.control.sensors.NoisySensor`): σ = 5°/√3 each); process noise per interval: ``q_velocity_rad_s`` on the crank velocity,
     ``q_force_rel`` of each force (relative to F_ref), ``q_disturbance_rad_s2`` of the load
-    random walk; ``p0_*`` initial standard deviations.
+    random walk; ``p0_*`` initial standard deviations. ``sigma_velocity_rad_s`` = inf: the
+    sensor's velocity is not used (Rothe's filtered cadence, :meth:`for_sensor`);
+    ``angle_offset_rad``: added to the measured angle before the update (a truncating
+    encoder reads the bottom of its count: + half a count centres it).
     """
 
     def __init__(self, sigma_crank_rad=1e-3, sigma_velocity_rad_s=5e-3,
                  q_velocity_rad_s=2e-3, q_force_rel=2e-3, q_disturbance_rad_s2=0.2,
-                 p0_velocity_rad_s=0.5, p0_force_rel=0.2, p0_disturbance_rad_s2=2.0):
+                 p0_velocity_rad_s=0.5, p0_force_rel=0.2, p0_disturbance_rad_s2=2.0,
+                 angle_offset_rad=0.0):
+        self.angle_offset_rad = float(angle_offset_rad)
         self.sigma_crank_rad = float(sigma_crank_rad)
         self.sigma_velocity_rad_s = float(sigma_velocity_rad_s)
         self.q_velocity_rad_s = float(q_velocity_rad_s)
@@ -60,15 +65,30 @@ class ObserverTuning:
 
     @classmethod
     def for_sensor(cls, sensor) -> "ObserverTuning":
-        """Measurement noise of a :mod:`fesmsk.control.sensors` chain."""
-        amp = getattr(sensor, "amplitude_deg", None)
+        """Measurement noise of a :mod:`fesmsk.control.sensors` chain.
+
+        Rothe's encoder (:class:`~fesmsk.control.sensors.RotheEncoder`, possibly under
+        Ramos's noise): the angle's error is the truncation to one count c = 2π/2^bits,
+        uniform in [0, c): offset + c/2, σ = c/√12 (with noise ±a: σ² + a²/3); its cadence is
+        not used (σ = inf): it is a 0.1 s difference through the 0.85 / 0.15 filter, a lag of
+        T_s/(−ln 0.85) = 0.62 s, not a measurement of the velocity now."""
+        from fesmsk.control.sensors import RotheEncoder  # noqa: PLC0415
+
+        amp = float(getattr(sensor, "amplitude_deg", 0.0) or 0.0)
+        base = getattr(sensor, "base", sensor)
+        s_noise = math.radians(amp) / math.sqrt(3.0)
+        if isinstance(base, RotheEncoder):
+            c = TWO_PI / (1 << base.bits)
+            return cls(sigma_crank_rad=math.hypot(c / math.sqrt(12.0), s_noise),
+                       sigma_velocity_rad_s=math.inf, angle_offset_rad=0.5 * c)
         if amp:       # Ramos's noise: uniform ±a on the angle (°) and the velocity (°/s)
-            s = math.radians(float(amp)) / math.sqrt(3.0)
-            return cls(sigma_crank_rad=s, sigma_velocity_rad_s=s)
+            return cls(sigma_crank_rad=s_noise, sigma_velocity_rad_s=s_noise)
         return cls()
 
     def describe(self) -> dict:
-        return dict(self.__dict__)
+        """JSON-ready: an unused row's infinite σ as None."""
+        return {k: (None if isinstance(v, float) and math.isinf(v) else v)
+                for k, v in self.__dict__.items()}
 
 
 class CoordinateEKF:
@@ -115,6 +135,8 @@ class CoordinateEKF:
         self.H = H
         self.R = np.diag([self.t.sigma_crank_rad ** 2, self.t.sigma_velocity_rad_s ** 2,
                           *[sg ** 2 for _, sg in self.extra]])
+        #: the rows measured (an infinite σ: that row is never used)
+        self.rows = np.isfinite(np.diag(self.R))
         self.xs = np.zeros(nx)
         self.a = 0.0
         self.P = self.P0.copy()
@@ -131,25 +153,29 @@ class CoordinateEKF:
 
     def update(self, crank_rad: float, velocity_rad_s: float, extra=()) -> None:
         """Correct with a measurement of q (an angle possibly wrapped), q̇ and the
-        ``extra_measured`` states (``extra``, in their order)."""
+        ``extra_measured`` states (``extra``, in their order); rows of infinite σ are left
+        out (their value is not read)."""
         sc = self.model.x_scale
         th = self.xs[self.ic] * sc[self.ic]
-        dq = float(crank_rad) - th
+        dq = float(crank_rad) + self.t.angle_offset_rad - th
         innov = np.array([dq if self.period is None else math.remainder(dq, self.period),
                           float(velocity_rad_s) - self.xs[self.iw] * sc[self.iw],
                           *[float(y) - self.xs[i] * sc[i]
                             for y, (i, _) in zip(extra, self.extra)]])
+        use = self.rows
+        innov = innov[use]
         if not np.all(np.isfinite(innov)):
             return
-        PHt = self.P @ self.H.T
-        K = np.linalg.solve(self.H @ PHt + self.R, PHt.T).T
+        H, R = self.H[use], self.R[np.ix_(use, use)]
+        PHt = self.P @ H.T
+        K = np.linalg.solve(H @ PHt + R, PHt.T).T
         dx = K @ innov
         nx = self.xs.size
         self.xs = self.xs + dx[:nx]
         if self.disturbance:
             self.a += float(dx[-1])
-        IKH = np.eye(self.n) - K @ self.H
-        self.P = IKH @ self.P @ IKH.T + K @ self.R @ K.T
+        IKH = np.eye(self.n) - K @ H
+        self.P = IKH @ self.P @ IKH.T + K @ R @ K.T
 
     def predict(self, p, k: int) -> None:
         """Propagate over pulse interval k under the plant controls ``p``."""

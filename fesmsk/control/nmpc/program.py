@@ -73,7 +73,9 @@ class NMPCOptions:
     ``solve_every``: solve at every n-th pulse; ``budget_s``: computation budget per pulse
     (None: one pulse period); ``qp_solver``: a CasADi conic plugin; ``n_substeps``: RK4
     substeps per interval of the model; ``observer``: use the EKF (False: the true state is
-    read, an idealised reference); ``codegen``: :mod:`fesmsk.codegen` mode.
+    read, an idealised reference); ``codegen``: :mod:`fesmsk.codegen` mode; ``preview``: read
+    the reference ahead over the horizon (False: hold it at its value at the solve's pulse
+    over the whole horizon, as the seed controllers, which do not read it ahead, see it).
     """
 
     horizon_s: float = 0.5
@@ -95,6 +97,7 @@ class NMPCOptions:
     observer: bool = True
     startup_iterations: int = 30
     codegen: str | None = None
+    preview: bool = True
     preset: str = ""
     tuning: ObserverTuning | None = field(default=None, compare=False)
 
@@ -181,9 +184,12 @@ class NMPCProgram(StimulationController):
         self.frequency_hz = float(stimulator.frequency_hz)
         h = 1.0 / self.frequency_hz
         self.ts_s = h
-        if abs(sensor.ts_s - h) > 1e-12:
-            raise InputError("sensor.ts_s", sensor.ts_s, f"one pulse period {h:g} s (the NMPC "
-                             "samples at every pulse)")
+        if sensor.ts_s < h - 1e-12:
+            raise InputError("sensor.ts_s", sensor.ts_s, f"at least one pulse period {h:g} s "
+                             "(the NMPC samples at every pulse)")
+        #: pulses between measurements: the EKF predicts at every pulse and updates at the
+        #: first pulse at or after each sensor sample (Rothe's 0.1 s at 35 Hz: every 3 or 4)
+        self.sensor_every = abs(sensor.ts_s - h) > 1e-12
         self.N = max(1, int(round(o.horizon_s / h)))
         self.budget_s = h if o.budget_s is None else float(o.budget_s)
         self.muscles = tuple(model.muscles)
@@ -224,7 +230,7 @@ class NMPCProgram(StimulationController):
         return (width - pd0) / ca.repmat(ca.DM(self._wmax - self._pd0), 1, n)
 
     def _residual(self, X, P, D, ref):
-        o, N = self.options, self.N
+        o, N = self.options, D.shape[1]           # the horizon's, or an offline window's
         w = X[self.i_w, :]
         parts = [math.sqrt(o.cadence_weight / N) * (w[:, 1:] - ref[:, 1:]).T,
                  math.sqrt(o.terminal_weight) * (w[:, N] - ref[:, N])]
@@ -250,9 +256,94 @@ class NMPCProgram(StimulationController):
     def reference_at(self, t_s):
         return reference_value(self.reference, t_s)
 
-    def _ref_nodes(self, k0):
-        t = (k0 + np.arange(self.N + 1)) * self.ts_s
+    def _ref_nodes(self, k0, n=None, preview=None):
+        """(1, n+1) reference at the nodes of pulses k0 … k0+n (n: the horizon). Without
+        preview the value at the solving pulse k0 − 1 (the current sample) is held."""
+        n = self.N if n is None else int(n)
+        preview = self.options.preview if preview is None else preview
+        t = (k0 + np.arange(n + 1)) * self.ts_s
+        if not preview:
+            t = np.full(n + 1, max(0.0, (k0 - 1) * self.ts_s))
         return np.asarray(self.reference_at(t), float).reshape(1, -1)
+
+    # ------------------------------------------------------------ offline optimum
+    def window_cost(self, X, d, k0: int, parts: bool = False):
+        """The NMPC's cost (module docstring, the same weights and normalisation per node)
+        of physical node states X (nx, n+1) and decisions d (nd, n) over pulses k0 … k0+n,
+        the reference read at the nodes (what a closed-loop run achieved, or an optimum).
+        ``parts``: {cadence, terminal, effort, coactivation, power, total} instead."""
+        X, d = np.asarray(X, float), np.asarray(d, float)
+        n, nd = d.shape[1], d.shape[0]
+        cost = LeastSquaresCost(self._residual, self.model_plant.nx, nd, n, 1,
+                                self.x_scale, self.S)
+        R, _, _ = cost(X / self.x_scale[:, None], d, self._ref_nodes(k0, n, True))
+        total = 0.5 * float(R @ R)
+        if not parts:
+            return total
+        sq = 0.5 * R ** 2                           # rows in _residual's order
+        edges = np.cumsum([0, n, 1, n * nd])
+        out = {"cadence": float(sq[:edges[1]].sum()),
+               "terminal": float(sq[edges[1]:edges[2]].sum()),
+               "effort": float(sq[edges[2]:edges[3]].sum())}
+        rest = sq[edges[3]:]
+        npow = 1 if self.options.power_weight > 0 else 0
+        out["coactivation"] = float(rest[:rest.size - npow].sum())
+        out["power"] = float(rest[rest.size - npow:].sum()) if npow else 0.0
+        out["total"] = total
+        return out
+
+    def offline_optimum(self, x0, k0: int, n: int, iterations: int = 60, tol: float = 1e-5,
+                        d_guess=None):
+        """The OCP of the NMPC's cost over pulses k0 … k0+n from the physical state ``x0``,
+        the whole reference known, no disturbance, no observer, no computation delay: the
+        same interval model and Gauss–Newton QP on one horizon of n pulses, globalised for a
+        long horizon (the full-step SQP of the receding horizon oscillates at n = 175):
+        Levenberg–Marquardt damping μ, a step kept only if the cost of its rollout (every
+        interval integrated from x0: a feasible trajectory) decreases, μ / 3 then, × 10
+        otherwise; stops when an accepted step lowers the cost by less than ``tol`` relative
+        or after ``iterations`` QPs. ``d_guess`` (nd, n) starts it (default: mid-bounds).
+        Returns the rollout :class:`~.horizon.HorizonPlan` (``cost`` as :meth:`window_cost`,
+        ``iterations`` the QPs solved)."""
+        o = self.options
+        model = IntervalModel(self.model_plant, n, self.ts_s, self.x_scale, o.n_substeps,
+                              o.codegen)
+        cost = LeastSquaresCost(self._residual, self.model_plant.nx, len(self.decisions), n, 1,
+                                self.x_scale, self.S)
+        rh = RecedingHorizon(model, cost, self.S, self.d_lo, self.d_hi, o.qp_solver)
+        xs0 = np.asarray(x0, float) / self.x_scale
+        ref = self._ref_nodes(k0, n, True)
+        plan = rh.initial_plan(xs0, k0, 0.5 * (self.d_lo + self.d_hi) if d_guess is None
+                               else np.asarray(d_guess, float))
+        best = rh.cost_of(plan, ref)
+        mu, qps = 1e-4, 0
+        while qps < int(iterations):
+            qps += 1
+            try:
+                cand = rh.iterate(plan, xs0, ref, regularisation=mu)
+            except RuntimeError:
+                mu *= 10.0
+                continue
+            roll = rh.initial_plan(xs0, k0, cand.d)
+            c = rh.cost_of(roll, ref)
+            if c < best:
+                gain = (best - c) / max(best, 1e-12)
+                plan, best, mu = roll, c, max(mu / 3.0, 1e-8)
+                if gain < tol:
+                    break
+            else:
+                mu *= 10.0
+                if mu > 1e6:
+                    break
+        plan.cost, plan.iterations = best, qps
+        return plan
+
+    def decisions_of_widths(self, widths_s) -> np.ndarray:
+        """(nd, n) decisions of delivered muscle pulse widths (n, n_muscles): a channel's
+        ρ read from its first muscle (the inverse of :meth:`widths_of`, off pulses → 0)."""
+        W = np.atleast_2d(np.asarray(widths_s, float))
+        rho = np.array([self.model_plant.controls_of_widths(w) for w in W])      # (n, nm)
+        first = [int(np.argmax(self.S[:, j])) for j in range(len(self.decisions))]
+        return np.clip(rho[:, first].T, self.d_lo[:, None], self.d_hi[:, None])
 
     @property
     def channel_muscles(self) -> dict:
@@ -283,6 +374,7 @@ class NMPCProgram(StimulationController):
                       "qp_failures": 0}
         self.predictions = []            # (t_s, node times, predicted cadence) snapshots
         self._next_snapshot = 0.0
+        self._next_measurement = 0.0
         self._true = None
 
     def observe(self, t_s, x):
@@ -293,11 +385,15 @@ class NMPCProgram(StimulationController):
     def sample(self, t_s, q, qdot, flywheel_rad_s=math.nan):
         o = self.options
         t_start = time.perf_counter()         # the budget covers observer + solve
-        a, w = self.sensor.sample(t_s, q, qdot)
-        self.measured_velocity_rad_s = float(w)
+        measured = t_s >= self._next_measurement - 1e-9
+        if measured:                          # the sensor's own clock (every pulse, or ts_s)
+            a, w = self.sensor.sample(t_s, q, qdot)
+            self.measured_velocity_rad_s = float(w)
+            while self._next_measurement <= t_s + 1e-9:
+                self._next_measurement += self.sensor.ts_s if self.sensor_every else self.ts_s
         k = int(round(t_s / self.ts_s))
         if o.observer:
-            if k > 0:
+            if k > 0 and measured:
                 self.ekf.update(a, w)
         elif self._true is not None:
             self.ekf.reset(self._true[:self.model_plant.nx] / self.x_scale)
@@ -354,7 +450,9 @@ class NMPCProgram(StimulationController):
         return {"controller": {"kind": "nmpc", "mode": o.mode, "horizon_s": self.N * self.ts_s,
                                "n_intervals": self.N, "decisions": list(self.decisions),
                                "options": o.describe(), "model": self.model_plant.name,
-                               "observer": ("EKF (crank angle and velocity; load as an "
+                               "observer": ("EKF (crank angle"
+                                            f"{' and velocity' if self.ekf.rows[1] else ' only'}"
+                                            f", every {self.sensor.ts_s:g} s; load as an "
                                             "additive crank acceleration)" if o.observer
                                             else "ideal state"),
                                "observer_tuning": self.ekf.t.describe(),
