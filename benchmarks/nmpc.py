@@ -22,10 +22,19 @@ simulate --ergometer rowing --controller nmpc`` (1.80 m / 75 kg male, ramos2017_
 strokes/min target, 50 Hz, 30 s) beside the re-tuned ATT+OSC (``--controller attractor``, the
 same plant and duration), printed as ``BENCHMARK nmpc rowing median_ms= p95_ms= max_ms= misses=
 stroke_rate_spm= mean_activation_q= mean_activation_h=`` and ``BASELINE att_osc rowing
-stroke_rate_spm= mean_activation_q= mean_activation_h=``. Printed per case::
+stroke_rate_spm= mean_activation_q= mean_activation_h=``; ``rothe``: the undisturbed protocol
+with Rothe 2001's encoder chain as the sensor (``--sensor rothe``: the EKF updates with the
+10-bit angle every 0.1 s; QHG-PI beside on the same sensor, at its 0.1 s sample time);
+``no-preview``: the undisturbed protocol with the reference held at its current value over
+the horizon (``--no-nmpc-preview``, the seed controllers' information); ``ocp_lower_bound``
+(:func:`ocp_lower_bound_case`): the offline OCP of the NMPC's cost on each 5 s metric window
+from the closed-loop run's state, printed as ``BENCHMARK nmpc ocp_lower_bound window=
+cost_nmpc= cost_ocp= ratio= tracking_nmpc/ocp= effort_nmpc/ocp= coactivation_nmpc/ocp=
+rmse_nmpc/ocp_rad_s= gamma_<group>_nmpc/ocp/qhg-pi= ...``. Printed per case::
 
     BENCHMARK nmpc <case> median_ms= p95_ms= max_ms= misses= rmse_200_rad_s= rmse_300_rad_s=
-        mean_activation= (quadriceps γ over t1, Ramos's measure) wall_s=
+        rmse_step_19_24s_rad_s= (over the step's transient) mean_activation= (quadriceps γ
+        over t1, Ramos's measure) wall_s=
 
 and, for comparison in the same run, the QHG-PI preset (Ramos's best seed controller on
 fesmsk, docs/control.md) on the same case: ``BASELINE qhg-pi <case> rmse_200_rad_s=
@@ -64,7 +73,14 @@ def ramos_run(law="nmpc", mode="rti", horizon_s=0.5, dist=(), **fields):
                       disturbances=dist).resolved()
 
 
+#: the 200 → 300°/s step's transient (s): where reading the reference ahead matters (the
+#: metric windows start 4 s after the step)
+STEP_WINDOW_S = (19.0, 24.0)
+
+
 def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5, **fields):
+    import numpy as np
+
     from fesmsk.sim import simulate
 
     run = ramos_run(law, mode, horizon_s, dist, **fields)
@@ -73,7 +89,10 @@ def run_case(dist, law="nmpc", mode="rti", horizon_s=0.5, **fields):
     tr = simulate(plant, program, opts)
     wall = time.perf_counter() - t0
     w1, w2 = tr.metrics["windows"][:2]
+    step = (tr.t_s >= STEP_WINDOW_S[0]) & (tr.t_s <= STEP_WINDOW_S[1])
     out = {"rmse_200_rad_s": w1["rmse_rad_s"], "rmse_300_rad_s": w2["rmse_rad_s"],
+           "rmse_step_rad_s": float(np.sqrt(np.mean(
+               (tr.crank_velocity_rad_s[step] - tr.reference_rad_s[step]) ** 2))),
            "mean_activation": w1["mean_activation"].get("quadriceps", float("nan")),
            "wall_s": wall}
     if hasattr(program, "solve_statistics"):
@@ -285,6 +304,7 @@ def main(argv=None) -> int:
                   f"p95_ms={r['p95_ms']:.2f} max_ms={r['max_ms']:.2f} "
                   f"misses={r['budget_misses']} rmse_200_rad_s={r['rmse_200_rad_s']:.4f} "
                   f"rmse_300_rad_s={r['rmse_300_rad_s']:.4f} "
+                  f"rmse_step_19_24s_rad_s={r['rmse_step_rad_s']:.4f} "
                   f"mean_activation={r['mean_activation']:.3f} mode={a.mode} "
                   f"horizon_s={a.horizon_s:g} wall_s={r['wall_s']:.1f}", flush=True)
             bf = {k: v for k, v in f.items() if k == "sensor"}
@@ -292,6 +312,7 @@ def main(argv=None) -> int:
                 b = run_case((), "pi", **bf)
                 print(f"BASELINE qhg-pi {case} rmse_200_rad_s={b['rmse_200_rad_s']:.4f} "
                       f"rmse_300_rad_s={b['rmse_300_rad_s']:.4f} "
+                      f"rmse_step_19_24s_rad_s={b['rmse_step_rad_s']:.4f} "
                       f"mean_activation={b['mean_activation']:.3f}  ratio nmpc/qhg-pi RMSE "
                       f"200: {r['rmse_200_rad_s'] / b['rmse_200_rad_s']:.2f}, 300: "
                       f"{r['rmse_300_rad_s'] / b['rmse_300_rad_s']:.2f}", flush=True)
@@ -314,6 +335,7 @@ def main(argv=None) -> int:
         print(f"BENCHMARK nmpc {case} median_ms={r['median_ms']:.2f} p95_ms={r['p95_ms']:.2f} "
               f"max_ms={r['max_ms']:.2f} misses={r['budget_misses']} "
               f"rmse_200_rad_s={r['rmse_200_rad_s']:.4f} rmse_300_rad_s={r['rmse_300_rad_s']:.4f} "
+              f"rmse_step_19_24s_rad_s={r['rmse_step_rad_s']:.4f} "
               f"mean_activation={r['mean_activation']:.3f} iterations={r['mean_iterations']:.1f} "
               f"mode={a.mode} horizon_s={a.horizon_s:g} wall_s={r['wall_s']:.1f}", flush=True)
         if not a.no_baseline:

@@ -3,7 +3,9 @@
 A :class:`~fesmsk.control.stimulation.StimulationController` sampled once per stimulator
 pulse (T_s = 1/f). At pulse k (time t_k):
 
-1. the sensor reads the crank; the EKF (:mod:`.observer`) corrects its estimate x̂_k;
+1. the sensor reads the crank; the EKF (:mod:`.observer`) corrects its estimate x̂_k (a
+   sensor slower than the pulses, Rothe's encoder chain at 0.1 s, is read on its own clock,
+   at the first pulse at or after each of its samples; the EKF only predicts in between);
 2. the decision p_k computed at the previous pulse is delivered (computation delay: a
    decision applies from the next pulse);
 3. x̂_{k+1|k} = Φ(x̂_k, p_k) is predicted and the horizon problem of pulses k+1 … k+N is
@@ -23,13 +25,20 @@ Cost of the horizon from node 0 = t_{k+1} (N intervals of h = 1/f; SI, physical 
 range (0 for an off pulse, 1 at ``max_pulse_width_us``), g_c a per-group factor (default
 quadriceps × 20: the quadriceps carry most of the pedalling power and fatigue first, so the
 default shares the work out to the hamstrings and gluteals), r the reference profile read ahead
-(the protocol is known in advance). The terminal term stands in for the cost beyond the
+(the protocol is known in advance; ``preview=False`` holds its current value instead).
+The terminal term stands in for the cost beyond the
 horizon (the choice, with the measured alternatives, in docs/control.md "NMPC"). Decisions:
 one amplitude control ρ per stimulation *channel* (both muscles of a channel share the
 electrode's pulse), bounded by the stimulator (0 … ρ(max_pulse_width_us)).
 
 Every muscle receives a pulse at every period (an off pulse has width p_d0 and A = 0, sent as
 the minimum width), so the model's calcium schedule is the plant's (:mod:`.model`).
+
+**Offline optimum.** :meth:`NMPCProgram.offline_optimum` solves the same cost over a whole
+window (e.g. a 5 s metric window, 175 pulses) from a given state with the reference known,
+no observer, no disturbance and no delay; :meth:`NMPCProgram.window_cost` evaluates the cost
+of any (states, decisions) — a closed-loop run's — so the two compare on equal terms
+(benchmarks/nmpc.py ``ocp_lower_bound``).
 """
 
 from __future__ import annotations
