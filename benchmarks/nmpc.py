@@ -144,7 +144,7 @@ def ocp_lower_bound_case(mode="rti", horizon_s=0.5, windows_s=((14.0, 19.0), (24
     out = []
     i_w = prog.i_w
     for t0, t1 in windows_s:
-        k0, n = int(round(t0 / h)), int(round((t1 - t0) / h))
+        k0, n = round(t0 / h), round((t1 - t0) / h)
         ti = (k0 + np.arange(n + 1)) * h
         idx = [int(np.argmin(np.abs(tr.t_s - t))) for t in ti]
         X = np.array([tr.states[s][idx] for s in plant.state_names])

@@ -333,14 +333,14 @@ def test_no_preview_holds_the_current_reference():
     20 s (the profile's definition, docs/control.md)."""
     import types
 
-    from fesmsk.control.stimulation import reference_value
     from fesmsk.control.profiles import reference_profile
+    from fesmsk.control.stimulation import reference_value
 
     prof = reference_profile("ramos2017")
     for preview in (True, False):
         ns = types.SimpleNamespace(N=18, ts_s=H, options=NMPCOptions(preview=preview),
                                    reference_at=lambda t: reference_value(prof, t))
-        k0 = int(round(19.8 / H))
+        k0 = round(19.8 / H)
         r = NMPCProgram._ref_nodes(ns, k0).ravel()
         if preview:
             assert r[0] == pytest.approx(math.radians(200)) and r[-1] == pytest.approx(
@@ -392,3 +392,22 @@ def test_offline_optimum_is_a_stationary_point(ramos):
                 g = max(g, 0.0)
             worst = max(worst, abs(g))
     assert worst < 1e-3 * max(1.0, a.cost)
+
+
+def test_no_preview_flag_reaches_the_spec():
+    """``--no-nmpc-preview`` sets ControllerSpec.nmpc_preview False (absent: the field's
+    default, True); with ``--ergometer rowing`` it is refused, naming the flag."""
+    from fesmsk._commands._specs import cycling_run, rowing_run
+    from fesmsk.cli import build_parser
+    from fesmsk.errors import InputError
+
+    p = build_parser()
+    base = ["simulate", "--height-m", "1.8", "--mass-kg", "75", "--sex", "male",
+            "--controller", "nmpc", "--cadence-rpm", "35", "--duration-s", "2", "--out", "x"]
+    assert cycling_run(p.parse_args(base)).controller.nmpc_preview is True
+    assert cycling_run(p.parse_args([*base, "--no-nmpc-preview"])).controller.nmpc_preview \
+        is False
+    row = ["simulate", "--ergometer", "rowing", "--height-m", "1.8", "--mass-kg", "75", "--sex",
+           "male", "--controller", "nmpc", "--no-nmpc-preview", "--out", "x"]
+    with pytest.raises(InputError, match="--no-nmpc-preview"):
+        rowing_run(p.parse_args(row))
