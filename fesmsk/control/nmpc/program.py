@@ -69,34 +69,18 @@ OFF_BELOW = 0.08
 
 
 @dataclass(frozen=True)
-class NMPCOptions:
-    """Settings of the NMPC (SI; defaults: the verified configuration, docs/control.md).
-
-    ``horizon_s``: prediction horizon (rounded to whole pulse periods); ``mode``: ``rti``
-    (one SQP iteration per pulse) or ``full`` (to ``tol``, at most ``max_iterations``);
-    weights (dimensionless by the normalisations of the module docstring):
-    ``cadence_weight`` w_c, ``terminal_weight`` w_T, ``effort_weight`` w_e,
-    ``coactivation_weight`` w_co, ``power_weight`` w_p with ``power_W`` P*; ``group_effort``
-    ((group, g), …) factors of w_e per channel group; ``off_below``: ũ under which a pulse is
-    not sent;
-    ``solve_every``: solve at every n-th pulse; ``budget_s``: computation budget per pulse
-    (None: one pulse period); ``qp_solver``: a CasADi conic plugin; ``n_substeps``: RK4
-    substeps per interval of the model; ``observer``: use the EKF (False: the true state is
-    read, an idealised reference); ``codegen``: :mod:`fesmsk.codegen` mode; ``preview``: read
-    the reference ahead over the horizon (False: hold it at its value at the solve's pulse
-    over the whole horizon, as the seed controllers, which do not read it ahead, see it).
-    """
+class HorizonSettings:
+    """The receding-horizon settings every NMPC shares (cycling :class:`NMPCOptions`, rowing
+    :class:`~.rowing.RowingNMPCOptions`; SI): ``horizon_s`` (rounded to whole pulse periods);
+    ``mode``: ``rti`` (one SQP iteration per pulse) or ``full`` (to ``tol``, at most
+    ``max_iterations``); ``solve_every``: solve at every n-th pulse; ``budget_s``: computation
+    budget per pulse (None: one pulse period); ``qp_solver``: a CasADi conic plugin;
+    ``n_substeps``: RK4 substeps per interval of the model; ``observer``: use the EKF (False:
+    the true state is read, an idealised reference); ``startup_iterations``: SQP iterations of
+    the first solve; ``codegen``: :mod:`fesmsk.codegen` mode; ``tuning``: the EKF's."""
 
     horizon_s: float = 0.5
     mode: str = "rti"
-    cadence_weight: float = 1e4
-    terminal_weight: float = 1e3
-    effort_weight: float = 100.0
-    group_effort: tuple = (("quadriceps", 20.0),)
-    off_below: float = OFF_BELOW
-    coactivation_weight: float = 10.0
-    power_weight: float = 0.0
-    power_W: float = 20.0
     solve_every: int = 1
     budget_s: float | None = None
     max_iterations: int = 20
@@ -106,28 +90,53 @@ class NMPCOptions:
     observer: bool = True
     startup_iterations: int = 30
     codegen: str | None = None
-    preview: bool = True
-    preset: str = ""
     tuning: ObserverTuning | None = field(default=None, compare=False)
 
     def __post_init__(self):
         check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
         check_choice("mode", self.mode, NMPC_MODES)
+        check_range("solve_every", self.solve_every, 1, 100)
+        if self.budget_s is not None:
+            check_range("budget_s", self.budget_s, 0.0, 10.0, "s")
+        check_range("max_iterations", self.max_iterations, 1, 1000)
+        check_range("n_substeps", self.n_substeps, 1, 16)
+
+    def describe(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "tuning"}
+
+
+@dataclass(frozen=True)
+class NMPCOptions(HorizonSettings):
+    """Settings of the cycling NMPC (SI; defaults: the verified configuration,
+    docs/control.md): the :class:`HorizonSettings`, and the weights (dimensionless by the
+    normalisations of the module docstring): ``cadence_weight`` w_c, ``terminal_weight`` w_T,
+    ``effort_weight`` w_e, ``coactivation_weight`` w_co, ``power_weight`` w_p with ``power_W``
+    P*; ``group_effort`` ((group, g), …) factors of w_e per channel group; ``off_below``: ũ
+    under which a pulse is not sent; ``preview``: read the reference ahead over the horizon
+    (False: hold it at its value at the solve's pulse over the whole horizon, as the seed
+    controllers, which do not read it ahead, see it); ``preset``: the weighting's name.
+    """
+
+    cadence_weight: float = 1e4
+    terminal_weight: float = 1e3
+    effort_weight: float = 100.0
+    group_effort: tuple = (("quadriceps", 20.0),)
+    off_below: float = OFF_BELOW
+    coactivation_weight: float = 10.0
+    power_weight: float = 0.0
+    power_W: float = 20.0
+    preview: bool = True
+    preset: str = ""
+
+    def __post_init__(self):
+        super().__post_init__()
         for g, v in self.group_effort:
             check_range(f"group_effort[{g}]", v, 0.0, 1e6)
         for n in ("cadence_weight", "terminal_weight", "effort_weight", "coactivation_weight",
                   "power_weight"):
             check_range(n, getattr(self, n), 0.0, 1e9)
         check_range("power_W", self.power_W, 0.1, 500.0, "W")
-        check_range("solve_every", self.solve_every, 1, 100)
-        if self.budget_s is not None:
-            check_range("budget_s", self.budget_s, 0.0, 10.0, "s")
-        check_range("max_iterations", self.max_iterations, 1, 1000)
-        check_range("n_substeps", self.n_substeps, 1, 16)
         check_range("off_below", self.off_below, 0.0, 1.0)
-
-    def describe(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k != "tuning"}
 
 
 #: named weightings (measured on the Ramos protocol and on an identified subject's

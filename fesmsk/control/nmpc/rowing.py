@@ -59,7 +59,7 @@ from __future__ import annotations
 import copy
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
@@ -67,7 +67,7 @@ import numpy as np
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon
 from fesmsk.control.nmpc.model import IntervalModel
 from fesmsk.control.nmpc.observer import CoordinateEKF, ObserverTuning
-from fesmsk.control.nmpc.program import NMPC_MODES
+from fesmsk.control.nmpc.program import HorizonSettings
 from fesmsk.control.rowing_loop import GROUPS, RowingClosedLoop
 from fesmsk.control.rowing_stroke import (HANDLE_PULL, STATES, StrokeStateMachine,
                                           stroke_angle_rad)
@@ -140,51 +140,28 @@ class StrokeReference:
 
 
 @dataclass(frozen=True)
-class RowingNMPCOptions:
-    """Settings of the rowing NMPC (SI; defaults measured in docs/control.md "NMPC, rowing").
+class RowingNMPCOptions(HorizonSettings):
+    """Settings of the rowing NMPC (SI; defaults measured in docs/control.md "NMPC, rowing"):
+    the :class:`~.program.HorizonSettings`, the weights of the module docstring's cost
+    (``seat_weight`` w_s, ``velocity_weight`` w_v, ``terminal_weight`` w_T, ``effort_weight``
+    w_e, ``group_effort`` ((group, g), …)) and ``decisions`` (one pulse per muscle or per
+    group)."""
 
-    ``horizon_s``, ``mode``, ``solve_every``, ``budget_s`` (None: one pulse period),
-    ``max_iterations``, ``tol``, ``qp_solver``, ``n_substeps``, ``observer``,
-    ``startup_iterations``, ``codegen``: as :class:`~.program.NMPCOptions`; weights of the
-    module docstring's cost: ``seat_weight`` w_s, ``velocity_weight`` w_v, ``terminal_weight``
-    w_T, ``effort_weight`` w_e, ``group_effort`` ((group, g), …)."""
-
-    horizon_s: float = 0.5
-    mode: str = "rti"
     seat_weight: float = 1e3
     velocity_weight: float = 1e2
     terminal_weight: float = 1e2
     effort_weight: float = 30.0
     group_effort: tuple = ()
-    solve_every: int = 1
-    budget_s: float | None = None
-    max_iterations: int = 20
-    tol: float = 1e-6
-    qp_solver: str = "daqp"
-    n_substeps: int = 1
-    observer: bool = True
-    startup_iterations: int = 30
-    codegen: str | None = None
     decisions: str = "muscle"
-    tuning: ObserverTuning | None = field(default=None, compare=False)
 
     def __post_init__(self):
-        check_range("horizon_s", self.horizon_s, 0.02, 5.0, "s")
-        check_choice("mode", self.mode, NMPC_MODES)
+        super().__post_init__()
         check_choice("decisions", self.decisions, DECISIONS)
         for n in ("seat_weight", "velocity_weight", "terminal_weight", "effort_weight"):
             check_range(n, getattr(self, n), 0.0, 1e9)
         for g, v in self.group_effort:
             check_choice("group_effort group", g, GROUPS)
             check_range(f"group_effort[{g}]", v, 0.0, 1e6)
-        check_range("solve_every", self.solve_every, 1, 100)
-        if self.budget_s is not None:
-            check_range("budget_s", self.budget_s, 0.0, 10.0, "s")
-        check_range("max_iterations", self.max_iterations, 1, 1000)
-        check_range("n_substeps", self.n_substeps, 1, 16)
-
-    def describe(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k != "tuning"}
 
 
 class RowingNMPCProgram(RowingClosedLoop):
