@@ -82,14 +82,25 @@ def _body_name(model, jid: int) -> str:
     return model.names[jid]
 
 
-def _axis(joint_model) -> np.ndarray:
+def joint_axis(joint_model, kind: str = "R") -> np.ndarray | None:
+    """The axis of a 1-DOF Pinocchio joint of ``kind`` R (revolute) or P (prismatic) — its
+    axis-aligned or unaligned model — or None for another joint."""
     short = joint_model.shortname()
-    fixed = {"JointModelRX": (1, 0, 0), "JointModelRY": (0, 1, 0), "JointModelRZ": (0, 0, 1)}
+    fixed = {f"JointModel{kind}{a}": v for a, v in zip("XYZ", ((1, 0, 0), (0, 1, 0), (0, 0, 1)))}
     if short in fixed:
         return np.array(fixed[short], float)
-    if short == "JointModelRevoluteUnaligned":
+    unaligned = {"R": "JointModelRevoluteUnaligned", "P": "JointModelPrismaticUnaligned"}[kind]
+    if short == unaligned:
         return np.array(joint_model.extract().axis, float)
-    raise InputError("joint", short, "only 1-DOF revolute joints are exported to OpenSim")
+    return None
+
+
+def _axis(joint_model) -> np.ndarray:
+    a = joint_axis(joint_model, "R")
+    if a is None:
+        raise InputError("joint", joint_model.shortname(), "only 1-DOF revolute joints are "
+                         "exported to OpenSim")
+    return a
 
 
 def _other_axes(axis):

@@ -31,7 +31,8 @@ import numpy as np
 from fesmsk.errors import InputError
 from fesmsk.io.osim_export import (_axis, _body, _body_name, _f, _frames, _joint, _muscles,
                                    _offset, _other_axes, _spatial_transform, _sub,
-                                   _xyz_body_fixed, coordinate_name, model_document)
+                                   _xyz_body_fixed, coordinate_name, joint_axis,
+                                   model_document)
 
 #: what the rowing export does not carry (the model's note says so too)
 NOT_CARRIED = ("fesmsk rowing export: bodies, joints, ranges, the foot-stretcher welds and the "
@@ -46,13 +47,7 @@ _ERGOMETER_BODIES = {"seat_slide": "seat", "handle_slide": "handle"}
 
 
 def _prismatic_axis(joint_model) -> np.ndarray | None:
-    short = joint_model.shortname()
-    fixed = {"JointModelPX": (1, 0, 0), "JointModelPY": (0, 1, 0), "JointModelPZ": (0, 0, 1)}
-    if short in fixed:
-        return np.array(fixed[short], float)
-    if short == "JointModelPrismaticUnaligned":
-        return np.array(joint_model.extract().axis, float)
-    return None
+    return joint_axis(joint_model, "P")
 
 
 def _slider(jointset, name, parent_path, child_path, placement, axis):

@@ -169,14 +169,20 @@ def run_draw(run) -> dict:
 def propagate_cycling(run, n: int, seed: int = 0, workers=None, scheduler=None,
                       progress: bool = False) -> dict:
     """Run ``n`` draws of ``run`` (its subject must be identified) and summarise them."""
+    outs, report = _run_draws(run_draw, run, n, seed, workers, scheduler, progress)
+    return summarise(outs, report)
+
+
+def _run_draws(task, run, n, seed, workers, scheduler, progress) -> tuple[list, dict]:
+    """(``task`` of each of ``n`` draws of ``run``'s identified subject, the draws' report):
+    the run with its subject replaced, on the pool or Dask."""
     if run.subject.identified is None:
         raise InputError("--uncertainty", n, "needs an identified subject (--params)")
     subjects, report = draw_subjects(run.subject.identified, n, seed)
     specs = [dataclasses.replace(run, subject=dataclasses.replace(run.subject, identified=s))
              for s in subjects]
-    outs = _map_draws(run_draw, [(s,) for s in specs], workers, scheduler, progress,
-                      "uncertainty draws")
-    return summarise(outs, report)
+    return _map_draws(task, [(s,) for s in specs], workers, scheduler, progress,
+                      "uncertainty draws"), report
 
 
 def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list:
@@ -262,13 +268,7 @@ def propagate_rowing(run, n: int, seed: int = 0, workers=None, scheduler=None,
     seat trace's band, per metric the median and 95 % interval of the draws where it is
     finite (``strokes_per_min`` is NaN without two catches: counted as ``undefined``), and
     P(target met) for a run with a stroke-rate target."""
-    if run.subject.identified is None:
-        raise InputError("--uncertainty", n, "needs an identified subject (--params)")
-    subjects, report = draw_subjects(run.subject.identified, n, seed)
-    specs = [dataclasses.replace(run, subject=dataclasses.replace(run.subject, identified=s))
-             for s in subjects]
-    outs = _map_draws(run_rowing_draw, [(s,) for s in specs], workers, scheduler, progress,
-                      "uncertainty draws")
+    outs, report = _run_draws(run_rowing_draw, run, n, seed, workers, scheduler, progress)
     ok = [o for o in outs if not o["error"]]
     failed = [o["error"] for o in outs if o["error"]]
     block = {**report, "failed": len(failed), "errors": sorted(set(failed))[:5],
