@@ -165,6 +165,16 @@ def _spatial_transform(j, coord, axis):
             _sub(cf, "value", "0")
 
 
+def coordinate(joint_el, name: str, default, lo: float, hi: float, locked: bool = False):
+    """The joint's ``Coordinate`` ``name``: range [lo, hi], default clipped into it."""
+    c = _sub(_sub(joint_el, "coordinates"), "Coordinate", name=name)
+    _sub(c, "default_value", _f(min(max(float(default), lo), hi)))
+    _sub(c, "range", _f([lo, hi]))
+    _sub(c, "clamped", "false")
+    _sub(c, "locked", "true" if locked else "false")
+    return c
+
+
 def _locked_joint(bodyset, jointset, bm, jname, parent, value):
     """Body and joint ``jname`` of the unreduced body model ``bm``, its coordinate locked at
     ``value`` (fesmsk's sign)."""
@@ -372,11 +382,7 @@ def _cycle_document(assembled, name, muscles, muscle_set, tendon, visuals):
             lo, hi = -100.0 * math.pi, 100.0 * math.pi
         lo, hi = sorted((sign * lo, sign * hi))
         j = _joint(jointset, "CustomJoint", jname)
-        c = _sub(_sub(j, "coordinates"), "Coordinate", name=coord)
-        _sub(c, "default_value", _f(min(max(sign * q_def[jm.idx_q], lo), hi)))
-        _sub(c, "range", _f([lo, hi]))
-        _sub(c, "clamped", "false")
-        _sub(c, "locked", "false")
+        coordinate(j, coord, sign * q_def[jm.idx_q], lo, hi)
         _frames(j, jname, parent, f"/bodyset/{bname}", place)
         _spatial_transform(j, coord, sign * _axis(jm))
         if bm is not None and jname.startswith("knee_flexion") and ankle in locked:

@@ -31,8 +31,8 @@ import numpy as np
 from fesmsk.errors import InputError
 from fesmsk.io.osim_export import (_axis, _body, _body_name, _f, _frames, _joint, _muscles,
                                    _offset, _other_axes, _spatial_transform, _sub,
-                                   _xyz_body_fixed, coordinate_name, joint_axis,
-                                   model_document)
+                                   _xyz_body_fixed, coordinate, coordinate_name,
+                                   joint_axis, model_document)
 
 #: what the rowing export does not carry (the model's note says so too)
 NOT_CARRIED = ("fesmsk rowing export: bodies, joints, ranges, the foot-stretcher welds and the "
@@ -103,11 +103,7 @@ def rowing_document(assembled, name, muscles, muscle_set, tendon, visuals):
             j = _slider(jointset, jname, parent, f"/bodyset/{bname}", place, sign * axis)
         else:
             j = _joint(jointset, "CustomJoint", jname)
-        c = _sub(_sub(j, "coordinates"), "Coordinate", name=coord)
-        _sub(c, "default_value", _f(min(max(sign * q_def[jm.idx_q], lo), hi)))
-        _sub(c, "range", _f([lo, hi]))
-        _sub(c, "clamped", "false")
-        _sub(c, "locked", "false")
+        coordinate(j, coord, sign * q_def[jm.idx_q], lo, hi)
         if axis is None:
             _frames(j, jname, parent, f"/bodyset/{bname}", place)
             _spatial_transform(j, coord, sign * _axis(jm))

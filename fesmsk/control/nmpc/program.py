@@ -68,6 +68,23 @@ NMPC_MODES = ("rti", "full")
 OFF_BELOW = 0.08
 
 
+def solve_statistics(stats: dict, budget_s: float) -> dict:
+    """The ``nmpc`` block of summary.json from an NMPC program's ``stats`` (per-pulse solve
+    times and iterations, counts): median / p95 / max ms, iterations, budget, misses, QP
+    failures."""
+    s = np.asarray(stats["solve_s"], float) * 1e3
+    it = np.asarray(stats["iterations"], float)
+    return {"solves": int(stats["solves"]),
+            "median_ms": float(np.median(s)) if s.size else math.nan,
+            "p95_ms": float(np.percentile(s, 95)) if s.size else math.nan,
+            "max_ms": float(np.max(s)) if s.size else math.nan,
+            "mean_iterations": float(np.mean(it)) if it.size else math.nan,
+            "max_iterations": int(np.max(it)) if it.size else 0,
+            "budget_ms": 1e3 * budget_s,
+            "budget_misses": int(stats["budget_misses"]),
+            "qp_failures": int(stats["qp_failures"])}
+
+
 @dataclass(frozen=True)
 class HorizonSettings:
     """The receding-horizon settings every NMPC shares (cycling :class:`NMPCOptions`, rowing
@@ -451,17 +468,7 @@ class NMPCProgram(StimulationController):
 
     # ------------------------------------------------------------------ reports
     def solve_statistics(self) -> dict:
-        s = np.asarray(self.stats["solve_s"], float) * 1e3
-        it = np.asarray(self.stats["iterations"], float)
-        return {"solves": int(self.stats["solves"]),
-                "median_ms": float(np.median(s)) if s.size else math.nan,
-                "p95_ms": float(np.percentile(s, 95)) if s.size else math.nan,
-                "max_ms": float(np.max(s)) if s.size else math.nan,
-                "mean_iterations": float(np.mean(it)) if it.size else math.nan,
-                "max_iterations": int(np.max(it)) if it.size else 0,
-                "budget_ms": 1e3 * self.budget_s,
-                "budget_misses": int(self.stats["budget_misses"]),
-                "qp_failures": int(self.stats["qp_failures"])}
+        return solve_statistics(self.stats, self.budget_s)
 
     def describe(self) -> dict:
         o = self.options

@@ -67,7 +67,7 @@ import numpy as np
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon
 from fesmsk.control.nmpc.model import IntervalModel
 from fesmsk.control.nmpc.observer import CoordinateEKF, ObserverTuning
-from fesmsk.control.nmpc.program import HorizonSettings
+from fesmsk.control.nmpc.program import HorizonSettings, solve_statistics
 from fesmsk.control.rowing_loop import GROUPS, RowingClosedLoop
 from fesmsk.control.rowing_stroke import (HANDLE_PULL, STATES, StrokeStateMachine,
                                           stroke_angle_rad)
@@ -380,17 +380,7 @@ class RowingNMPCProgram(RowingClosedLoop):
 
     # ------------------------------------------------------------------ reports
     def solve_statistics(self) -> dict:
-        s = np.asarray(self.stats["solve_s"], float) * 1e3
-        it = np.asarray(self.stats["iterations"], float)
-        return {"solves": int(self.stats["solves"]),
-                "median_ms": float(np.median(s)) if s.size else math.nan,
-                "p95_ms": float(np.percentile(s, 95)) if s.size else math.nan,
-                "max_ms": float(np.max(s)) if s.size else math.nan,
-                "mean_iterations": float(np.mean(it)) if it.size else math.nan,
-                "max_iterations": int(np.max(it)) if it.size else 0,
-                "budget_ms": 1e3 * self.budget_s,
-                "budget_misses": int(self.stats["budget_misses"]),
-                "qp_failures": int(self.stats["qp_failures"])}
+        return solve_statistics(self.stats, self.budget_s)
 
     def describe(self) -> dict:
         o, st = self.options, self.stimulator
