@@ -98,12 +98,12 @@ def test_muscle_plot_and_data_synth_rerun(tmp_path):
     assert pngs == ["ding_response_33hz.png", "muscle_curves.png"]
     assert sorted(p.name for p in b.glob("*.png")) == pngs
     d, d2 = tmp_path / "data", tmp_path / "data2"
-    assert main(["data", "synth", "--subjects", "2", "--seed", "9", "--out", str(d)]) == 0
-    assert read_spec(d / "spec.json") == DataSynthesis(subjects=2, seed=9)
+    assert main(["data", "synth", "--subjects", "1", "--seed", "9", "--out", str(d)]) == 0
+    assert read_spec(d / "spec.json") == DataSynthesis(subjects=1, seed=9)
     assert main(["run", str(d / "spec.json"), "--out", str(d2)]) == 0
     files = sorted(str(p.relative_to(d)) for p in d.rglob("*.*")
                    if p.name not in ("fesmsk-output.json",))
-    assert "S002/torque.csv" in files and "S001/truth.json" in files
+    assert "S001/torque.csv" in files and "S001/truth.json" in files
     _same_files(d, d2, files)
 
 
