@@ -225,6 +225,9 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     M0, G_grav = pos["M"][0], pos["G"][0]
     dM = ca.jacobian(M0, th)
 
+    # the Ding values of the dynamics: numbers, or entries of the input theta
+    theta, ding_sym = _ding_theta(spec, ms, refs)
+
     # --- muscle crank torques ---------------------------------------------------------
     if layer is not None:
         gain = ca.DM([spec.fes_strength / fr for fr, _ in refs])
@@ -235,7 +238,6 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
         Ft = layer.tendon_force(l_mt, v_mt, act, passive=spec.passive == "hill")
         tc_m = -Ft * dl
     else:
-        theta, ding_sym = _ding_theta(spec, ms, refs)
         act = F * keep / (ca.DM([fr for fr, _ in refs]) if theta is None
                           else ca.vertcat(*[ds["F_ref"] for ds in ding_sym]))
         l_mt = v_mt = ca.SX.zeros(nm)                   # no paths: joint-level actuation
@@ -265,8 +267,6 @@ def compile_cycling(spec: CyclingPlantSpec) -> Plant:
     acc = (tau - h) / M
 
     # --- Ding force, fatigue --------------------------------------------------------------
-    if layer is not None:
-        theta, ding_sym = _ding_theta(spec, ms, refs)
     cal, dF, dfat = [], [], []
     for i, m in enumerate(ms):
         pm = m.ding

@@ -30,37 +30,43 @@ def spec_path_of(table_path) -> Path:
     return p.with_name(p.stem + ".spec.json")
 
 
-def _write_table_and_spec(path, spec, **table) -> Path:
-    from fesmsk.io.atomic import write_csv  # noqa: PLC0415
-    from fesmsk.io.specs import write_spec  # noqa: PLC0415
-    out = write_csv(path, **table)
-    write_spec(spec_path_of(out), spec)
-    return out
+class OneFileResult:
+    """A result that is one file (a table, an HTML snapshot): subclasses give ``FILE_NAME``
+    (its name in a ``fesmsk run`` folder) and ``_write_to(path) -> Path``; ``spec`` and
+    ``path`` are their fields."""
+
+    FILE_NAME = ""
+
+    def write_file(self, path) -> Path:
+        """The file at ``path`` and its spec beside it (``F.spec.json``)."""
+        from fesmsk.io.specs import write_spec  # noqa: PLC0415
+        self.path = Path(self._write_to(path))
+        write_spec(spec_path_of(self.path), self.spec)
+        return self.path
+
+    def write(self, out) -> Path:
+        """Into folder ``out``: the file under ``FILE_NAME`` and spec.json (``fesmsk run``)."""
+        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
+        out = Path(out)
+        self.path = Path(self._write_to(out / self.FILE_NAME))
+        write_spec(out / SPEC_FILE, self.spec)
+        return out
 
 
 # ------------------------------------------------------------------------------ simulation
 
 @dataclass
-class MuscleSimulationResult:
+class MuscleSimulationResult(OneFileResult):
     spec: object
     columns: dict
     #: one line: force at 1 s (or the end), final and peak force
     message: str = ""
     path: Path | None = None
+    FILE_NAME = "force.csv"
 
-    def write_file(self, path) -> Path:
-        """The table at ``path`` and its spec beside it (``F.spec.json``)."""
-        self.path = _write_table_and_spec(path, self.spec, columns=self.columns)
-        return self.path
-
-    def write(self, out) -> Path:
-        """Into folder ``out``: force.csv and spec.json (``fesmsk run``)."""
+    def _write_to(self, path) -> Path:
         from fesmsk.io.atomic import write_csv  # noqa: PLC0415
-        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
-        out = Path(out)
-        self.path = write_csv(out / "force.csv", columns=self.columns)
-        write_spec(out / SPEC_FILE, self.spec)
-        return out
+        return write_csv(path, columns=self.columns)
 
 
 def _widths_at(times, schedule_t, schedule_w):
@@ -150,27 +156,17 @@ def run_muscle_plot(spec) -> MusclePlotResult:
 # ----------------------------------------------------------------------------- moment arms
 
 @dataclass
-class MomentArmResult:
+class MomentArmResult(OneFileResult):
     spec: object
     rows: list
     n_muscles: int
     path: Path | None = None
+    FILE_NAME = "moment_arms.csv"
 
-    def _table(self):
-        from fesmsk.muscles.geometry_table import COLUMNS  # noqa: PLC0415
-        return {"rows": self.rows, "fieldnames": COLUMNS}
-
-    def write_file(self, path) -> Path:
-        self.path = _write_table_and_spec(path, self.spec, **self._table())
-        return self.path
-
-    def write(self, out) -> Path:
+    def _write_to(self, path) -> Path:
         from fesmsk.io.atomic import write_csv  # noqa: PLC0415
-        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
-        out = Path(out)
-        self.path = write_csv(out / "moment_arms.csv", **self._table())
-        write_spec(out / SPEC_FILE, self.spec)
-        return out
+        from fesmsk.muscles.geometry_table import COLUMNS  # noqa: PLC0415
+        return write_csv(path, rows=self.rows, fieldnames=COLUMNS)
 
 
 def run_moment_arms(spec) -> MomentArmResult:

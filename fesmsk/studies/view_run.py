@@ -8,38 +8,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from fesmsk.studies.muscle_run import OneFileResult
+
 __all__ = ["ViewResult", "run_view", "load_built", "scene_inputs"]
 
 
 @dataclass
-class ViewResult:
+class ViewResult(OneFileResult):
     spec: object
     #: (model, visual_model, q or None, qs or None, lines or None, fps)
     scene: tuple
     #: why the source folder is marked stale ("" when it is not)
     stale: str = ""
     path: Path | None = None
+    FILE_NAME = "view.html"
 
-    def write_file(self, path) -> Path:
-        """The HTML snapshot at ``path`` and its spec beside it (``F.spec.json``)."""
-        from fesmsk.io.specs import write_spec  # noqa: PLC0415
-        from fesmsk.studies.muscle_run import spec_path_of  # noqa: PLC0415
+    def _write_to(self, path) -> Path:
         from fesmsk.viz import export_html  # noqa: PLC0415
         model, visual, q, qs, lines, fps = self.scene
-        self.path = Path(export_html(model, visual, path, q=q, qs=qs, fps=fps, lines=lines))
-        write_spec(spec_path_of(self.path), self.spec)
-        return self.path
-
-    def write(self, out) -> Path:
-        """Into folder ``out``: view.html and spec.json (``fesmsk run``)."""
-        from fesmsk.io.specs import SPEC_FILE, write_spec  # noqa: PLC0415
-        from fesmsk.viz import export_html  # noqa: PLC0415
-        out = Path(out)
-        model, visual, q, qs, lines, fps = self.scene
-        self.path = Path(export_html(model, visual, out / "view.html", q=q, qs=qs, fps=fps,
-                                     lines=lines))
-        write_spec(out / SPEC_FILE, self.spec)
-        return out
+        return Path(export_html(model, visual, path, q=q, qs=qs, fps=fps, lines=lines))
 
 
 def run_view(spec) -> ViewResult:

@@ -68,6 +68,30 @@ NMPC_MODES = ("rti", "full")
 OFF_BELOW = 0.08
 
 
+def budgeted_solve(horizon, shifted, xs, ref, options, stats: dict, budget_s: float,
+                   t_start: float, **solve_kw):
+    """The plan an NMPC applies from the next pulse: ``horizon.solve`` from the ``shifted``
+    previous plan (one SQP iteration in ``rti`` mode, to ``options.tol`` in ``full``), or
+    ``shifted`` itself when the QP fails or the step (timed from ``t_start``) overruns
+    ``budget_s``; ``stats`` counts solves, times, iterations, misses and QP failures."""
+    try:
+        iters = 1 if options.mode == "rti" else options.max_iterations
+        new = horizon.solve(shifted, xs, ref, iters, options.tol, **solve_kw)
+    except RuntimeError:
+        new = None
+        stats["qp_failures"] += 1
+    dt = time.perf_counter() - t_start
+    stats["solves"] += 1
+    stats["solve_s"].append(dt)
+    if new is not None:
+        stats["iterations"].append(new.iterations)
+    if new is None or dt > budget_s:
+        if new is not None:
+            stats["budget_misses"] += 1
+        return shifted
+    return new
+
+
 def solve_statistics(stats: dict, budget_s: float) -> dict:
     """The ``nmpc`` block of summary.json from an NMPC program's ``stats`` (per-pulse solve
     times and iterations, counts): median / p95 / max ms, iterations, budget, misses, QP
@@ -440,23 +464,8 @@ class NMPCProgram(StimulationController):
         self.ekf.predict(self.S @ self.d_now, k)
         nxt = self.horizon.shift(self.plan, 1)
         if (k + 1) % o.solve_every == 0 or k == 0:
-            try:
-                iters = 1 if o.mode == "rti" else o.max_iterations
-                new = self.horizon.solve(nxt, self.ekf.xs, self._ref_nodes(k + 1), iters,
-                                         o.tol, disturbance=self.ekf.a)
-            except RuntimeError:
-                new = None
-                self.stats["qp_failures"] += 1
-            dt = time.perf_counter() - t_start
-            self.stats["solves"] += 1
-            self.stats["solve_s"].append(dt)
-            if new is not None:
-                self.stats["iterations"].append(new.iterations)
-            if new is None or dt > self.budget_s:
-                if new is not None:
-                    self.stats["budget_misses"] += 1
-                new = nxt
-            nxt = new
+            nxt = budgeted_solve(self.horizon, nxt, self.ekf.xs, self._ref_nodes(k + 1), o,
+                                 self.stats, self.budget_s, t_start, disturbance=self.ekf.a)
             if t_s >= self._next_snapshot - 1e-9:
                 tn = (nxt.k0 + np.arange(self.N + 1)) * self.ts_s
                 self.predictions.append((float(t_s), tn, nxt.Xs[self.i_w] * self.x_scale[self.i_w]))

@@ -67,7 +67,7 @@ import numpy as np
 from fesmsk.control.nmpc.horizon import LeastSquaresCost, RecedingHorizon
 from fesmsk.control.nmpc.model import IntervalModel
 from fesmsk.control.nmpc.observer import CoordinateEKF, ObserverTuning
-from fesmsk.control.nmpc.program import HorizonSettings, solve_statistics
+from fesmsk.control.nmpc.program import HorizonSettings, budgeted_solve, solve_statistics
 from fesmsk.control.rowing_loop import GROUPS, RowingClosedLoop
 from fesmsk.control.rowing_stroke import (HANDLE_PULL, STATES, StrokeStateMachine,
                                           stroke_angle_rad)
@@ -341,24 +341,10 @@ class RowingNMPCProgram(RowingClosedLoop):
         self.ekf.predict(p_now, k)
         nxt = self.horizon.shift(self.plan, 1)
         if (k + 1) % o.solve_every == 0 or k == 0:
-            try:
-                iters = 1 if o.mode == "rti" else o.max_iterations
-                pf = self._p_fixed(self.arm_schedule(nxt, t_s + self.ts_s))
-                new = self.horizon.solve(nxt, self.ekf.xs, self._ref_nodes(k + 1), iters, o.tol,
-                                         disturbance=self.ekf.a, p_fixed=pf)
-            except RuntimeError:
-                new = None
-                self.stats["qp_failures"] += 1
-            dt = time.perf_counter() - t_start
-            self.stats["solves"] += 1
-            self.stats["solve_s"].append(dt)
-            if new is not None:
-                self.stats["iterations"].append(new.iterations)
-            if new is None or dt > self.budget_s:
-                if new is not None:
-                    self.stats["budget_misses"] += 1
-                new = nxt
-            nxt = new
+            pf = self._p_fixed(self.arm_schedule(nxt, t_s + self.ts_s))
+            nxt = budgeted_solve(self.horizon, nxt, self.ekf.xs, self._ref_nodes(k + 1), o,
+                                 self.stats, self.budget_s, t_start, disturbance=self.ekf.a,
+                                 p_fixed=pf)
         self.plan = nxt
         self.u = self.group_activation(self.d_now)
         uq, uh = self.u["quadriceps"], self.u["hamstrings"]
