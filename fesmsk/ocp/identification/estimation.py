@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from fesmsk.ocp.ipopt import checked_status
+from fesmsk.ocp.ipopt import call, checked_status
 
 
 @dataclass(frozen=True)
@@ -107,7 +107,7 @@ def solve(problem, y: np.ndarray, level: float = 0.95, what: str = "identificati
     kw = {"x0": problem.x0}
     if warm is not None:
         kw = {"x0": warm["x"], "lam_x0": warm["lam_x"], "lam_g0": warm["lam_g"]}
-    sol = problem.solver(lbx=problem.lbx, ubx=problem.ubx, lbg=0, ubg=0, **kw)
+    sol = call(problem.solver, lbx=problem.lbx, ubx=problem.ubx, lbg=0, ubg=0, **kw)
     pending = getattr(problem.solver, "_fesmsk_interrupt", None)
     if pending and pending["exc"] is not None:   # an interrupt inside a callback (kernel)
         exc, pending["exc"] = pending["exc"], None

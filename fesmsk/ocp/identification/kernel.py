@@ -39,7 +39,7 @@ import numpy as np
 from fesmsk.codegen import codegen_mode, compiled
 from fesmsk.muscles.activation.pulses import calcium_between_pulses
 from fesmsk.ocp.identification import transcription as tr
-from fesmsk.ocp.ipopt import QUIET_OPTIONS
+from fesmsk.ocp.ipopt import QUIET_OPTIONS, pending_interrupt
 
 #: data rows of a step (from node n to node n + 1)
 ROWS = ("e_anchor", "c_anchor", "tau0_s", "sigma", "h0_s", "dsigma", "g", "mask_next",
@@ -328,7 +328,9 @@ class _Callback(ca.Callback):
     ``interrupt`` (a dict shared by a problem's callbacks): an interrupt raised anywhere in
     ``eval`` (the conversions included) is kept there instead of reaching CasADi, which would
     swallow it as an evaluation error, and every evaluation from then on returns NaN so that
-    IPOPT stops at once; :func:`.estimation.solve` raises it after the solver returns."""
+    IPOPT stops at once; :func:`.estimation.solve` raises it after the solver returns. The
+    same NaN answer follows an interrupt CasADi caught between callbacks
+    (:func:`fesmsk.ocp.ipopt.pending_interrupt`)."""
 
     def __init__(self, name, fn, sp_in, sp_out, grad=None, interrupt: dict | None = None):
         ca.Callback.__init__(self)
@@ -340,7 +342,7 @@ class _Callback(ca.Callback):
         it = self._interrupt
         if it is None:
             return self._eval(args)
-        if it["exc"] is None:
+        if it["exc"] is None and pending_interrupt() is None:
             try:
                 return self._eval(args)
             except BaseException as exc:      # noqa: BLE001 - only interrupts are kept

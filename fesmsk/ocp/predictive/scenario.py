@@ -24,7 +24,7 @@ import casadi as ca
 import numpy as np
 
 from fesmsk.errors import InputError
-from fesmsk.ocp.ipopt import QUIET_OPTIONS, checked_status
+from fesmsk.ocp.ipopt import QUIET_OPTIONS, call, checked_status
 from fesmsk.ocp.predictive.transcription import transcribe
 
 __all__ = ["ScenarioSolution", "solve_scenarios"]
@@ -122,7 +122,7 @@ def solve_scenarios(formulations, method, mean_cadence_bounds=None, state: str =
         raise InputError("hessian", hessian, "exact or limited-memory")
     solver = ca.nlpsol("scenario_ocp", "ipopt", {"x": w, "f": J, "g": g}, opts)
     build = time.perf_counter() - t0
-    sol = solver(x0=np.concatenate(w0), lbx=np.concatenate(lbw), ubx=np.concatenate(ubw),
+    sol = call(solver, x0=np.concatenate(w0), lbx=np.concatenate(lbw), ubx=np.concatenate(ubw),
                  lbg=np.concatenate(lbg), ubg=np.concatenate(ubg))
     wall = time.perf_counter() - t0
     status, iters = checked_status(solver, f"scenario OCP ({len(fs)} scenarios)",

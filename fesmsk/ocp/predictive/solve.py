@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from fesmsk.ocp.ipopt import QUIET_OPTIONS, SUCCESS_STATUSES, checked_status
+from fesmsk.ocp.ipopt import QUIET_OPTIONS, SUCCESS_STATUSES, call, checked_status
 from fesmsk.ocp.predictive.transcription import DirectCollocation, transcribe
 
 __all__ = ["Solution", "solve", "node_outputs", "SUCCESS_STATUSES"]
@@ -138,7 +138,7 @@ def solve(formulation, method=None, ipopt_options: dict | None = None,
     solver = ca.nlpsol("predictive_ocp", "ipopt", {"x": nlp.w, "f": nlp.f, "g": nlp.g}, opts)
     build = time.perf_counter() - t0
     try:
-        sol = solver(x0=x0, lbx=nlp.lbw, ubx=nlp.ubw, lbg=nlp.lbg, ubg=nlp.ubg, **lam)
+        sol = call(solver, x0=x0, lbx=nlp.lbw, ubx=nlp.ubw, lbg=nlp.lbg, ubg=nlp.ubg, **lam)
     finally:
         if bar is not None:
             bar.close()
