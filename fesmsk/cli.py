@@ -70,6 +70,25 @@ def _cleanup(reason: str) -> None:
             signal.signal(sig, h)
 
 
+def _interrupted_status() -> int:
+    """130, the status of a handled Ctrl-C, made to stick.
+
+    A KeyboardInterrupt that escapes code run through ``PyRun_String`` (Boost.Python's
+    ``exec``, which Pinocchio's import runs) sets CPython's "unhandled KeyboardInterrupt"
+    flag even when fesmsk catches it later; ``python -m fesmsk.cli`` then ends by SIGINT
+    (status -2) instead of 130 (seen as a flaky interrupt test under load). The flag is
+    cleared at the start of every ``PyRun_String``: one no-op evaluation resets it."""
+    try:
+        import ctypes
+        run = ctypes.pythonapi.PyRun_String
+        run.restype = ctypes.py_object
+        run.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.py_object, ctypes.py_object]
+        run(b"None", 258, {}, {})      # 258: Py_eval_input
+    except (AttributeError, OSError, ValueError):  # pragma: no cover - not CPython
+        pass
+    return 130
+
+
 def _check_out_early(args) -> None:
     """Before any work: ``--out`` / ``--html`` is not a declared input and does not contain
     one (:func:`fesmsk.io.outset.check_against_inputs`; the output set checks the rest)."""
@@ -97,14 +116,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from fesmsk.io.outset import clear_inputs
-
-    clear_inputs()          # inputs are declared while the arguments are parsed
-    parser = build_parser()
     try:
+        from fesmsk.io.outset import clear_inputs   # imports numpy: a Ctrl-C may land here
+        clear_inputs()          # inputs are declared while the arguments are parsed
+        parser = build_parser()     # imports every command module: a Ctrl-C may land here
         args = parser.parse_args(argv)
     except SystemExit as exc:       # a usage error (2), or --help / --version (0)
         return int(exc.code or 0)
+    except KeyboardInterrupt:       # nothing begun yet: nothing to clean up
+        print("interrupted", file=sys.stderr)
+        return _interrupted_status()
     saved = {}
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
@@ -120,7 +141,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         _cleanup("interrupted (Ctrl-C)")
         print("interrupted", file=sys.stderr)
-        return 130
+        return _interrupted_status()
     except Terminated as exc:
         _cleanup(f"terminated by signal {signal.Signals(exc.signum).name}")
         print(f"terminated ({signal.Signals(exc.signum).name})", file=sys.stderr)
