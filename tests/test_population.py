@@ -98,7 +98,31 @@ def test_cli_runs_every_stage_for_one_subject(tmp_path):
         assert 0.0 < float(pat[f"mean_pulse_width_us_{m}"]) <= 600.0
     for png in ("seat_vs_height.png", "pulse_widths.png"):
         assert (out / png).is_file()
-    assert (out / "pattern" / "P00001" / "summary.json").is_file()
+    # the pattern ran on the cycle at the seat optimum: Jafari's (l_x, l_y, l_cr, q_tr) are
+    # the plant's (seat_x, seat_y, crank length, trunk angle)
+    summ = json.loads((out / "pattern" / "P00001" / "summary.json").read_text())
+    g = summ["geometry"]
+    for a, b in (("seat_x_m", "l_x_m"), ("seat_y_m", "l_y_m"), ("crank_length_m", "l_cr_m"),
+                 ("trunk_rad", "q_tr_rad")):
+        assert g[a] == pytest.approx(float(seat[b]), rel=1e-9, abs=1e-12)   # CSV: 10 digits
+    # the same leg in both models: the seat study's closed-form knee range (law of cosines on
+    # its segment lengths, constraints.knee_flexion_range) against the knee angles of the
+    # Pinocchio plant's optimal motion (motion.mot, sampled every 1/35 s over ~2 revolutions:
+    # ~7 deg of crank, so the sampled extremes are within ~1.5 deg of the true ones)
+    from fesmsk.design.seat.config import options_from_mapping
+    from fesmsk.design.seat.constraints import knee_flexion_range
+    params = out / "identify" / "P00001" / "params.json"
+    subj = options_from_mapping({"subject": {"params_file": str(params), "name": "P"}}) \
+        .subjects["P"]
+    lo, hi = np.degrees(knee_flexion_range(subj.thigh_m, subj.leg_m, float(seat["l_cr_m"]),
+                                           float(seat["l_x_m"]), float(seat["l_y_m"])))
+    mot = (out / "pattern" / "P00001" / "motion.mot").read_text().splitlines()
+    head = mot.index("endheader") + 1
+    cols = mot[head].split("\t")
+    knee = -np.array([float(r.split("\t")[cols.index("knee_angle_r")]) for r in mot[head + 1:]])
+    assert knee.max() <= hi + 1e-6 and knee.min() >= lo - 1e-6
+    assert knee.max() == pytest.approx(hi, abs=1.5) and knee.min() == pytest.approx(lo, abs=1.5)
+    assert hi <= float(seat["knee_flexion_max_deg"]) + 1e-6   # the URDF limit (SLSQP tol)
 
 
 def _free_port():

@@ -336,6 +336,12 @@ def _seat_visuals_cycle(geom, hip_w, g):
 
 # ---------------------------------------------------------------------- rowing
 
+def body_joint_limits(table) -> dict:
+    """{joint name: (lower, upper)} (rad) of ``table``'s body, the limits the assemblies check
+    (``hip_flexion_r``, ``knee_flexion_r``, ...; the URDF's, :mod:`fesmsk.body`)."""
+    return _joint_limits(_load_body(table).model)
+
+
 def rowing_leg_lengths(table) -> tuple[float, float]:
     """(hip–knee, knee–ankle) lengths (m) of ``table``'s body as the rowing assembly uses them."""
     leg = _leg_geometry(_load_body(table).model, "ankle")

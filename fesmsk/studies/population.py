@@ -29,9 +29,9 @@ as ``root/rows/<stage>/<id>.json``, which is what makes a rerun skip finished wo
   grid (:data:`SEAT_GRID`: 2 cm seat and crank steps, 0.1 rad trunk steps);
 * ``pattern``: the optimal stimulation pattern (:class:`~fesmsk.studies.specs.PredictiveStudy`,
   Coelho 2025's 3 s problem from a rolling start at 4.4 rad/s) on the identified subject's
-  plant, on the default
-  cycle (the plant and the seat study use different seat conventions; the pattern at the
-  seat optimum is future work); CasADi VM, since each subject's plant is different (a
+  plant, on the cycle at the subject's seat-stage optimum (:func:`seat_cycle`; the seat
+  stage is limited to the knee and hip flexion its plant accepts,
+  :func:`plant_flexion_limits_deg`); CasADi VM, since each subject's plant is different (a
   compiled plant per subject would cost seconds of gcc each).
 
 A failing stage keeps its reason in its row (status ``failed``) and stops only that subject's
@@ -176,14 +176,33 @@ def stage_identify(root: Path, sid: str) -> dict:
     return out
 
 
+def plant_flexion_limits_deg(params: Path) -> dict:
+    """The knee and hip flexion maxima (deg) of the subject's own body model (its URDF's
+    joint limits, which the cycle plant checks over the revolution): the seat stage's
+    clinical limits, so that its optimum is a geometry the pattern stage's plant accepts
+    (Jafari's constraints alone allowed e.g. 151° of knee flexion against the URDF's 150°)."""
+    import math  # noqa: PLC0415
+
+    from fesmsk.anthropometry import segment_table  # noqa: PLC0415
+    from fesmsk.ergometers.assembly import body_joint_limits  # noqa: PLC0415
+    from fesmsk.studies.specs import IdentifiedSubject, SubjectSpec  # noqa: PLC0415
+    person, _ = SubjectSpec(identified=IdentifiedSubject.from_file(params)).resolve()
+    lim = body_joint_limits(segment_table(person))
+    return {f"{j}_flexion_max_deg": math.degrees(min(lim[f"{j}_flexion_{s}"][1]
+                                                     for s in ("r", "l")))
+            for j in ("knee", "hip")}
+
+
 @_staged("seat")
 def stage_seat(root: Path, sid: str) -> dict:
     from fesmsk.design.seat.config import options_from_mapping  # noqa: PLC0415
     from fesmsk.studies.specs import SeatStudy  # noqa: PLC0415
     params = root / "identify" / sid / "params.json"
+    limits = plant_flexion_limits_deg(params)
     opts = options_from_mapping({"subject": {"params_file": str(params), "name": sid},
-                                 "grid": dict(SEAT_GRID), "methods": [1], "refine": True,
-                                 "figures": False, "sensitivity": False, "workers": 1})
+                                 "grid": {**SEAT_GRID, **limits}, "methods": [1],
+                                 "refine": True, "figures": False, "sensitivity": False,
+                                 "workers": 1})
     study = SeatStudy(subjects=tuple(opts.subjects.values()), grid=opts.spec, methods=(1,),
                       refine=True, figures=False, sensitivity=False)
     res = study.run(workers=1)
@@ -193,21 +212,37 @@ def stage_seat(root: Path, sid: str) -> dict:
     s = opts.subjects[sid]
     return {"height_m": s.height_m, "l_x_m": cfg[0], "l_y_m": cfg[1], "l_cr_m": cfg[2],
             "q_tr_rad": cfg[3], "psi": m1.refined.psi if m1.refined is not None else m1.psi,
-            "refine_status": m1.refined.status if m1.refined is not None else ""}
+            "refine_status": m1.refined.status if m1.refined is not None else "", **limits}
+
+
+def seat_cycle(seat_row: dict):
+    """The cycle at a seat-stage optimum: Jafari's (l_x, l_y, l_cr, q_tr) are the plant's
+    (seat_x, seat_y, crank length, trunk angle) — the same hip-relative crank centre and
+    trunk-to-ground angle, both through :func:`fesmsk.ergometers.cycle.leg_kinematics`
+    (tests/test_population.py checks the two models' knee range at the optimum)."""
+    from fesmsk.studies.specs import CycleSpec  # noqa: PLC0415
+    return CycleSpec(seat_x_m=float(seat_row["l_x_m"]), seat_y_m=float(seat_row["l_y_m"]),
+                     crank_length_m=float(seat_row["l_cr_m"]),
+                     trunk_rad=float(seat_row["q_tr_rad"]))
 
 
 @_staged("pattern")
 def stage_pattern(root: Path, sid: str) -> dict:
     from fesmsk.studies.specs import IdentifiedSubject, PredictiveStudy, SubjectSpec  # noqa: PLC0415
     ident = IdentifiedSubject.from_file(root / "identify" / sid / "params.json")
+    seat = finished_row(root, "seat", sid)
+    if seat is None or seat.get("status") != "ok":
+        raise RuntimeError("no seat-stage optimum for this subject")
     study = PredictiveStudy(subject=SubjectSpec(identified=ident, name=sid),
-                            duration_s=PATTERN_DURATION_S, codegen="off")
+                            ergometer=seat_cycle(seat), duration_s=PATTERN_DURATION_S,
+                            codegen="off")
     res = study.run()
     _write_set(root / "pattern" / sid, res.write)
     summ = res.summary()
     t = summ["targets"]
     out = {"ipopt_status": summ["ipopt_status"], "ipopt_iterations": summ["ipopt_iterations"],
            "cadence_achieved_rad_s": t["cadence_achieved_rad_s"],
+           "power_achieved_W": t.get("power_achieved_W"),
            "target_met": t["target_met"]}
     out.update({f"mean_pulse_width_us_{m}": v for m, v in summ["mean_pulse_width_us"].items()})
     return out
