@@ -86,6 +86,16 @@ def register(subparsers) -> None:
                    help="skip the psi-loss table along d and l_cr (sensitivity.csv)")
     r.add_argument("--no-figures", action="store_true")
     r.add_argument("--quiet", action="store_true", help="no progress bar or tables")
+    u = p.add_argument_group("uncertainty (an identified subject, --params params.json)")
+    u.add_argument("--uncertainty", dest="uncertainty_draws",
+                   type=number(1, 100000, integer=True), metavar="N",
+                   help="also run the study on N draws of the identified subject (its "
+                        "params.json covariance): intervals of the optimum and of psi, "
+                        "uncertainty_draws.csv, uncertainty.png")
+    u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True),
+                   help="seed of the draws (default 0)")
+    u.add_argument("--scheduler", help="Dask scheduler address for the draws (default: the "
+                                       "local pool of --workers)")
     p.set_defaults(func=run)
 
 
@@ -140,11 +150,22 @@ def seat_study(args):
     opts = options_from_mapping(_mapping(args))
     if opts.out is None:
         raise InputError("--out", None, "an output folder is required")
+    unc = {}
+    if args.uncertainty_draws:
+        from fesmsk.studies.specs import IdentifiedSubject
+        p = getattr(args, "params_file", None)
+        if not p or not str(p).endswith(".json"):
+            raise InputError("--uncertainty", args.uncertainty_draws,
+                             "needs --params with an identification params.json")
+        unc = {"identified": IdentifiedSubject.from_file(p),
+               "uncertainty_draws": args.uncertainty_draws}
+        if args.uncertainty_seed is not None:
+            unc["uncertainty_seed"] = args.uncertainty_seed
     study = SeatStudy(subjects=tuple(opts.subjects.values()), grid=opts.spec,
                       methods=tuple(opts.methods), refine=opts.refine, figures=opts.figures,
                       muscle_model=opts.muscle_model,
                       muscles=tuple(opts.muscles) if opts.muscles else None,
-                      sensitivity=opts.sensitivity)
+                      sensitivity=opts.sensitivity, **unc)
     return study, opts.workers, opts.out
 
 
@@ -153,7 +174,7 @@ def run(args) -> int:
 
     study, workers, out = seat_study(args)
     outs = OutputSet(out, "seat-study").begin()   # checked and locked before the grid
-    res = study.run(progress=not args.quiet, workers=workers)
+    res = study.run(progress=not args.quiet, workers=workers, scheduler=args.scheduler)
     res.write(outs.tmp)
     out = outs.commit()
     report_seat(res, out, quiet=args.quiet)
@@ -168,5 +189,14 @@ def report_seat(res, out, quiet: bool = False) -> None:
         for name, path in (res.paths or {}).items():
             print(f"wrote {out / path.name}")
     s = res.spec
+    if res.uncertainty is not None:
+        u = res.uncertainty["summary"]
+        for m, b in u["methods"].items():
+            parts = [f"{k} {v['median']:.4g} [{v['low']:.4g}, {v['high']:.4g}]"
+                     for k, v in b["metrics"].items() if k in ("l_x_m", "l_y_m", "l_cr_m",
+                                                                "q_tr_rad", "psi")]
+            print(f"uncertainty, method {m} ({u['draws'] - u['failed']} of {u['draws']} "
+                  f"draws): {'; '.join(parts)}; P(same grid optimum) "
+                  f"{b['probability_same_optimum']:.2f}")
     print(f"seat study: {len(res.results)} subject(s), methods {list(s.methods)}, "
           f"constraints {s.grid.constraints}, wall {res.wall_s:.1f} s")

@@ -322,8 +322,10 @@ def _check_uncertainty(spec) -> None:
     check_range("uncertainty_draws", spec.uncertainty_draws, 0, 100000)
     check_range("uncertainty_seed", spec.uncertainty_seed, 0, 2 ** 32 - 1)
     check_range("robust_draws", getattr(spec, "robust_draws", 0), 0, 200)
+    subject = getattr(spec, "subject", None)
+    identified = subject.identified if subject is not None else spec.identified
     for name in ("uncertainty_draws", "robust_draws"):
-        if getattr(spec, name, 0) and spec.subject.identified is None:
+        if getattr(spec, name, 0) and identified is None:
             raise InputError(name, getattr(spec, name), "0 without an identified subject "
                              "(the draws come from its params.json covariance)")
 
@@ -696,6 +698,12 @@ class SeatStudy:
     muscle_model: Literal["anderson", "hill", "anderson-layer"] = "anderson"
     muscles: tuple[str, ...] | None = None
     sensitivity: bool = True
+    #: the identification the one subject's groups came from (``--params params.json``):
+    #: needed for ``uncertainty_draws`` N > 0, the study on N draws of it
+    #: (:mod:`fesmsk.studies.seat_uncertainty`, seed ``uncertainty_seed``)
+    identified: IdentifiedSubject | None = None
+    uncertainty_draws: int = 0
+    uncertainty_seed: int = 0
 
     def __post_init__(self):
         if not self.subjects:
@@ -706,11 +714,20 @@ class SeatStudy:
         if not self.methods or any(m not in (1, 2) for m in self.methods):
             raise InputError("methods", self.methods, "1 and/or 2")
         self.grid.check()
+        _check_uncertainty(self)
+        if self.uncertainty_draws and (self.identified is None or len(self.subjects) != 1):
+            raise InputError("uncertainty_draws", self.uncertainty_draws,
+                             "needs one subject with its identification (--params "
+                             "params.json)")
+        if self.uncertainty_draws and self.muscle_model != "anderson":
+            raise InputError("muscle_model", self.muscle_model, "anderson with "
+                             "uncertainty_draws (the identification's Anderson blocks)")
 
-    def run(self, progress: bool = False, workers: int = 2):
-        """Compute (``workers`` processes); a :class:`~fesmsk.studies.seat_run.SeatResult`."""
+    def run(self, progress: bool = False, workers: int = 2, scheduler: str | None = None):
+        """Compute (``workers`` processes, or the draws on a Dask ``scheduler``); a
+        :class:`~fesmsk.studies.seat_run.SeatResult`."""
         from fesmsk.studies.seat_run import run_seat  # noqa: PLC0415
-        return run_seat(self, progress=progress, workers=workers)
+        return run_seat(self, progress=progress, workers=workers, scheduler=scheduler)
 
 
 from fesmsk.design.flywheel_study import StudySetup  # noqa: E402

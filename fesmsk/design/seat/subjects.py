@@ -205,16 +205,16 @@ def load_muscle_params(path: str | Path, height_m: float, mass_kg: float,
       ``pi_over_delta_theta_per_rad``; ``theta0_rad``, ``omega1_rad_per_s``,
       ``omega2_rad_per_s``);
     - an identification result (``params.json``, format ``fesmsk-identification``): per muscle
-      (quadriceps, hamstrings, gluteal) its ``anderson`` block gives T_MAX (N·m), θ0 and Δθ.
-      Isometric trials do not identify ω1, ω2, so they are taken from ``defaults`` (Method 2
-      needs none of them). Only the identified groups enter the study: identified FES torques
+      (quadriceps, hamstrings, gluteal) its ``anderson`` block gives T_MAX (N·m), θ0 and Δθ,
+      and ω1, ω2 where isokinetic trials identified them; otherwise those are taken from
+      ``defaults`` (Method 2 needs none of them). Only the identified groups enter the study: identified FES torques
       (~10 N·m) and Table II's voluntary ones (~200 N·m) must not be summed in one ψ.
     """
     data = load_yaml(path, "params")
     if isinstance(data, Mapping) and data.get("format") == "fesmsk-identification":
         from fesmsk.plants.identified import check_identification  # noqa: PLC0415
         check_identification(data, str(path), require_ding=False)   # the one reader's checks
-        return _groups_from_identification(data, str(path), defaults)
+        return groups_from_identification(data, str(path), defaults)
     if not isinstance(data, Mapping) or "muscles" not in data:
         raise InputError("params file", str(path), "must hold a 'muscles' mapping")
     return _groups(data["muscles"], mass_kg * gravity_m_per_s2 * height_m, str(path))
@@ -241,8 +241,11 @@ def identification_subject(path: str | Path) -> dict:
     return out
 
 
-def _groups_from_identification(data: Mapping, where: str,
-                                defaults: tuple[AndersonGroup, ...]) -> tuple[AndersonGroup, ...]:
+def groups_from_identification(data: Mapping, where: str,
+                               defaults: tuple[AndersonGroup, ...]) -> tuple[AndersonGroup, ...]:
+    """The Anderson groups of an identification document (``params.json``): T_MAX, θ0, Δθ
+    identified; ω1, ω2 identified where the subject had isokinetic trials, else those of the
+    group in ``defaults``."""
     from fesmsk.plants.identified import anderson_blocks  # noqa: PLC0415 - the one reader
     by_name = {g.name: g for g in defaults}
     found = {}
@@ -251,13 +254,16 @@ def _groups_from_identification(data: Mapping, where: str,
         if group is None:
             continue
         base = by_name.get(group)
-        if base is None:
-            raise InputError(f"{where}:muscles.{muscle}", "omega1/omega2",
-                             "not identified (isometric data) and no default group to take "
-                             "them from")
+        omegas = (a.omega1_rad_per_s, a.omega2_rad_per_s)
+        if not all(math.isfinite(w) for w in omegas):
+            if base is None:
+                raise InputError(f"{where}:muscles.{muscle}", "omega1/omega2",
+                                 "not identified (no isokinetic trials) and no default group "
+                                 "to take them from")
+            omegas = (base.omega1_rad_per_s, base.omega2_rad_per_s)
         entry = AndersonTableEntry(
             t_max_nm=a.t_max_nm, theta0_rad=a.theta0_rad, delta_theta_rad=a.delta_theta_rad,
-            omega1_rad_per_s=base.omega1_rad_per_s, omega2_rad_per_s=base.omega2_rad_per_s)
+            omega1_rad_per_s=omegas[0], omega2_rad_per_s=omegas[1])
         found[group] = _group_from_entry(group, entry, None, f"{where}:muscles.{muscle}")
     if not found:
         raise InputError("params file", where, "identification result without any Anderson "
@@ -318,8 +324,8 @@ def subject_from_anthropometry(height_m: float, mass_kg: float, sex: str, *,
     defaults, template = default_groups(sex, h, m, age_years)
     if params_file is not None:
         groups = load_muscle_params(params_file, h, m, defaults=defaults)
-        src += (f"; muscle parameters: {params_file} (omega1, omega2 from Jafari 2022 "
-                f"Table II subject {template} where not identified)")
+        src += (f"; muscle parameters: {params_file} (omega1, omega2 identified, or from "
+                f"Jafari 2022 Table II subject {template} where not identified)")
     else:
         groups = defaults
         src += (f"; muscle parameters: Jafari 2022 Table II subject {template} "
