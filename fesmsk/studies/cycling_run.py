@@ -376,17 +376,25 @@ def write_uncertainty(res, out) -> None:
     import numpy as np  # noqa: PLC0415
 
     from fesmsk.io.atomic import write_csv  # noqa: PLC0415
-    from fesmsk.viz.uncertainty_plots import plot_cadence_band  # noqa: PLC0415
+    from fesmsk.studies.uncertainty import applied_widths_us, windowed_power  # noqa: PLC0415
+    from fesmsk.viz.uncertainty_plots import plot_run_bands  # noqa: PLC0415
     u, tr = res.uncertainty, res.trajectory
     t = u["t_s"]
     if t.size:
-        nominal = np.interp(t, tr.t_s, tr.crank_velocity_rad_s)
-        write_csv(out / "uncertainty_bands.csv", columns={
-            "t_s": t, "cadence_p2_5_rad_s": u["cadence_band"][0],
-            "cadence_p50_rad_s": u["cadence_band"][1],
-            "cadence_p97_5_rad_s": u["cadence_band"][2], "cadence_nominal_rad_s": nominal})
-        plot_cadence_band(t, u["cadence_band"], tr, res.uncertainty["summary"],
-                          out / "uncertainty.png")
+        nominal = {"cadence": (u["cadence_band"], "rad_s",
+                               np.interp(t, tr.t_s, tr.crank_velocity_rad_s)),
+                   "muscle_power": (u["power_band"], "W", windowed_power(tr, t))}
+        for m, w in applied_widths_us(tr, t).items():
+            if m in u["pulse_width_band_us"]:
+                nominal[f"{m}_pulse_width"] = (u["pulse_width_band_us"][m], "us",
+                                               np.asarray(w))
+        cols = {"t_s": t}
+        for k, (b, unit, nom) in nominal.items():
+            cols.update({f"{k}_p2_5_{unit}": b[0], f"{k}_p50_{unit}": b[1],
+                         f"{k}_p97_5_{unit}": b[2], f"{k}_nominal_{unit}": nom})
+        write_csv(out / "uncertainty_bands.csv", columns=cols)
+        plot_run_bands(t, u, tr, {k: v[2] for k, v in nominal.items()},
+                       res.uncertainty["summary"], out / "uncertainty.png")
     rows = []
     for i, d in enumerate(u["draws"]):
         row = {"draw": i, "error": d["error"], "target_met": d.get("target_met")}

@@ -139,6 +139,10 @@ def interval(values) -> dict:
 
 # ------------------------------------------------------------------- cycling runs
 TRACE_DT_S = 0.05
+#: the muscle power trace of a draw is its mean over the previous POWER_WINDOW_S (from the
+#: muscle work state: Δwork / Δt, exact), undefined (NaN) before; the instantaneous power
+#: swings within each revolution
+POWER_WINDOW_S = 0.5
 
 
 def run_draw(run) -> dict:
@@ -159,11 +163,35 @@ def run_draw(run) -> dict:
     tg = res.targets()
     return {"error": "", "t_s": t.tolist(),
             "cadence_rad_s": np.interp(t, tr.t_s, tr.crank_velocity_rad_s).tolist(),
+            "muscle_power_W": windowed_power(tr, t).tolist(),
+            "pulse_width_us": applied_widths_us(tr, t),
             "windows": [{"mean_rpm": w["mean_rpm"], "rmse_rad_s": w["rmse_rad_s"],
                          "mean_muscle_power_W": w["mean_muscle_power_W"],
                          "mean_pulse_width_us": w["mean_pulse_width_us"]}
                         for w in tr.metrics["windows"]],
             "target_met": bool(tg["target_met"]) if tg["windows"] else None}
+
+
+def windowed_power(tr, t) -> np.ndarray:
+    """Mean muscle power (W) over [t − POWER_WINDOW_S, t] of a trajectory (NaN for
+    t < POWER_WINDOW_S), from its muscle work state."""
+    work = tr.states["work_J"]
+    t = np.asarray(t, float)
+    w1 = np.interp(t, tr.t_s, work)
+    w0 = np.interp(t - POWER_WINDOW_S, tr.t_s, work)
+    return np.where(t >= POWER_WINDOW_S - 1e-12, (w1 - w0) / POWER_WINDOW_S, np.nan)
+
+
+def applied_widths_us(tr, t) -> dict:
+    """{muscle: the width (µs) of the stimulator's latest pulse at each ``t``, 0 where the
+    muscle got none} of a trajectory's pulse log."""
+    p = tr.pulses
+    i = np.searchsorted(p.t_s, np.asarray(t, float) + 1e-9, side="right") - 1
+    out = {}
+    for j, m in enumerate(p.muscles):
+        w = 1e6 * np.asarray(p.width_s[:, j], float)
+        out[m] = np.where(i >= 0, w[np.clip(i, 0, len(w) - 1)], 0.0).tolist()
+    return out
 
 
 def propagate_cycling(run, n: int, seed: int = 0, workers=None, scheduler=None,
@@ -209,10 +237,13 @@ def summarise(outs: list, report: dict) -> dict:
     block = {**report, "failed": len(failed), "errors": sorted(set(failed))[:5]}
     if not ok:
         return {"summary": block, "t_s": np.zeros(0), "cadence_band": np.zeros((3, 0)),
-                "draws": outs}
+                "power_band": np.zeros((3, 0)), "pulse_width_band_us": {}, "draws": outs}
     t = np.asarray(ok[0]["t_s"])
     m = min(len(o["t_s"]) for o in ok)
     C = np.array([o["cadence_rad_s"][:m] for o in ok])
+    P = np.array([o["muscle_power_W"][:m] for o in ok])
+    widths = {k: band(np.array([o["pulse_width_us"][k][:m] for o in ok]))
+              for k in ok[0]["pulse_width_us"]}
     metrics = {}
     for i in range(len(ok[0]["windows"])):
         for key in ("mean_rpm", "rmse_rad_s", "mean_muscle_power_W"):
@@ -221,7 +252,8 @@ def summarise(outs: list, report: dict) -> dict:
     block.update(metrics=metrics,
                  probability_target_met=float(np.mean(met)) if met else None,
                  quantiles=list(QUANTILES))
-    return {"summary": block, "t_s": t[:m], "cadence_band": band(C), "draws": outs}
+    return {"summary": block, "t_s": t[:m], "cadence_band": band(C),
+            "power_band": band(P), "pulse_width_band_us": widths, "draws": outs}
 
 
 # ----------------------------------------------------------------- rowing runs' draws

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 
-def plot_cadence_band(t_s, band, trajectory, summary: dict, path):
-    """The cadence's 2.5–97.5 % band and median over the draws, the nominal run and the
-    reference (rpm)."""
+def plot_run_bands(t_s, u: dict, trajectory, nominal: dict, summary: dict, path):
+    """The 2.5–97.5 % bands and medians over the draws of a closed-loop run, with the nominal
+    run: cadence (rpm) and its reference, mean muscle power over the trailing 0.5 s (W),
+    and each muscle's pulse width (µs)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -14,21 +15,41 @@ def plot_cadence_band(t_s, band, trajectory, summary: dict, path):
     from fesmsk.io.atomic import write_png
 
     k = 60.0 / (2.0 * np.pi)
-    fig, ax = plt.subplots(figsize=(9, 3.8), constrained_layout=True)
-    ax.fill_between(t_s, k * band[0], k * band[2], color="tab:blue", alpha=0.25, lw=0,
+    fig, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True, constrained_layout=True)
+    ax = axes[0]
+    b = u["cadence_band"]
+    ax.fill_between(t_s, k * b[0], k * b[2], color="tab:blue", alpha=0.25, lw=0,
                     label="95 % band of the draws")
-    ax.plot(t_s, k * band[1], color="tab:blue", lw=1, label="median of the draws")
+    ax.plot(t_s, k * b[1], color="tab:blue", lw=1, label="median of the draws")
     ax.plot(trajectory.t_s, k * trajectory.crank_velocity_rad_s, color="k", lw=0.6,
             label="nominal (estimates)")
     ref = np.asarray(trajectory.reference_rad_s)
     if np.all(np.isfinite(ref)):
         ax.plot(trajectory.t_s, k * ref, "k--", lw=1, label="reference")
     p = summary.get("probability_target_met")
+    half = 0.5 * k * float(np.nanmax(b[2] - b[0])) if len(t_s) else float("nan")
     ax.set_title(f"{summary['draws']} draws of the identified subject (seed {summary['seed']}); "
-                 f"P(target met) = {'n/a' if p is None else f'{p:.2f}'}")
-    ax.set_xlabel("time (s)")
+                 f"P(target met) = {'n/a' if p is None else f'{p:.2f}'}; widest band "
+                 f"±{half:.2g} rpm")
     ax.set_ylabel("cadence (rpm)")
     ax.legend(fontsize=8, loc="lower right")
+    ax = axes[1]
+    b = u["power_band"]
+    ax.fill_between(t_s, b[0], b[2], color="tab:orange", alpha=0.3, lw=0,
+                    label="95 % band of the draws")
+    ax.plot(t_s, b[1], color="tab:orange", lw=1, label="median of the draws")
+    ax.plot(t_s, nominal["muscle_power"], color="k", lw=0.6, label="nominal")
+    ax.set_ylabel("muscle power,\nmean of the last 0.5 s (W)")
+    ax.legend(fontsize=8, loc="lower right")
+    ax = axes[2]
+    for i, (m, b) in enumerate(u["pulse_width_band_us"].items()):
+        c = f"C{i}"
+        ax.fill_between(t_s, b[0], b[2], color=c, alpha=0.2, lw=0, step="post")
+        ax.step(t_s, b[1], where="post", color=c, lw=1, label=f"{m} (median, band)")
+        ax.step(t_s, nominal[f"{m}_pulse_width"], where="post", color=c, lw=0.5, ls=":")
+    ax.set_ylabel("pulse width (µs)\n(dotted: nominal)")
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=7, loc="upper right", ncol=2)
     return write_png(fig, path, dpi=110)
 
 
