@@ -1,10 +1,12 @@
 """Population campaign throughput on a Dask LocalCluster (127.0.0.1) with 1 and 2 workers.
 
 Usage: python benchmarks/population.py [--subjects 200] [--stages synth,identify]
-       [--seed 1]
+       [--seed 1] [--no-synth-once]
 
 Runs fesmsk.studies.population.run_population for N subjects on a LocalCluster of one worker
-process, then of two (threads_per_worker=1, bound to 127.0.0.1), each into a fresh folder, and
+process, then of two (threads_per_worker=1, bound to 127.0.0.1), each into a fresh folder
+(by default the synth stage runs once beforehand, timed on its own line, and both runs start
+from copies of its data: they time the later stages), and
 prints per run the wall time, per stage the throughput (subjects per minute of wall time) and
 the median seconds of one task, the driver's peak RSS, and the ratio of the two runs (the
 baseline is the 1-worker run of this invocation). Then the scheduler overhead per task
@@ -35,7 +37,13 @@ def main() -> int:
     ap.add_argument("--subjects", type=int, default=200)
     ap.add_argument("--stages", default="synth,identify")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--synth-once", action=argparse.BooleanOptionalAction, default=True,
+                    help="synthesize the subjects once (2 workers, timed on its own line) and "
+                         "time the later stages with 1 and 2 workers on copies of that data "
+                         "(default; --no-synth-once times synth in both runs as well)")
     args = ap.parse_args()
+    import shutil
+
     from distributed import LocalCluster
 
     from fesmsk.parallel import TaskRunner
@@ -44,17 +52,37 @@ def main() -> int:
     stages = [s for s in args.stages.split(",") if s]
     rates = {}
     with tempfile.TemporaryDirectory() as tmp:
+        shared = args.synth_once and "synth" in stages and len(stages) > 1
+        if shared:
+            with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                              host="127.0.0.1", dashboard_address=None) as cluster:
+                t0 = time.perf_counter()
+                rows = run_population(args.subjects, os.path.join(tmp, "synth"),
+                                      scheduler=cluster.scheduler_address, seed=args.seed,
+                                      stages=["synth"], progress=False)
+                wall = time.perf_counter() - t0
+            secs = sorted(r["seconds"] for r in rows["synth"])
+            print(f"{args.subjects} subjects synthesized once, 2 workers: {wall:.1f} s wall, "
+                  f"{60 * args.subjects / wall:.1f} subjects/min, median task "
+                  f"{secs[len(secs) // 2]:.2f} s (load average {os.getloadavg()[0]:.2f})")
+        timed = [s for s in stages if not (shared and s == "synth")]
         for w in (1, 2):
+            folder = os.path.join(tmp, f"w{w}")
+            if shared:        # the finished synth rows are read back, not redone
+                shutil.copytree(os.path.join(tmp, "synth", "data"), os.path.join(folder, "data"))
+                shutil.copytree(os.path.join(tmp, "synth", "rows"), os.path.join(folder, "rows"))
             with LocalCluster(n_workers=w, threads_per_worker=1, processes=True,
                               host="127.0.0.1", dashboard_address=None) as cluster:
                 t0 = time.perf_counter()
-                rows = run_population(args.subjects, os.path.join(tmp, f"w{w}"),
+                rows = run_population(args.subjects, folder,
                                       scheduler=cluster.scheduler_address, seed=args.seed,
                                       stages=stages, progress=False)
                 wall = time.perf_counter() - t0
+                rows = {s: rs for s, rs in rows.items() if s in timed}
                 rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
                 rates[w] = args.subjects / wall
-                print(f"{args.subjects} subjects, {w} worker{'s' if w > 1 else ''}: "
+                print(f"{args.subjects} subjects ({', '.join(timed)}), {w} "
+                      f"worker{'s' if w > 1 else ''}: "
                       f"{wall:.1f} s wall, {60 * rates[w]:.1f} subjects/min end to end, "
                       f"driver peak RSS {rss_mb:.0f} MB (load average "
                       f"{os.getloadavg()[0]:.2f})")
