@@ -18,19 +18,19 @@ import os, signal, sys, threading, time
 import casadi as ca
 import numpy as np
 from fesmsk.ocp.ipopt import call
-n = 80            # a dense, non-convex least squares that never meets tol: ~0.5 s per solve
+n = 60            # a dense, non-convex least squares that never meets tol: ~0.5 s per solve
 A = ca.DM(np.random.default_rng(0).normal(size=(n, n)))
 x = ca.SX.sym("x", n)
 f = ca.sumsqr(ca.sin(ca.mtimes(A, x)) - 0.5) + 1e-3 * ca.sumsqr(x)
 S = ca.nlpsol("s", "ipopt", {"x": x, "f": f}, {"ipopt.print_level": 0, "print_time": False,
-              "ipopt.sb": "yes", "ipopt.max_iter": 150, "ipopt.tol": 1e-30,
+              "ipopt.sb": "yes", "ipopt.max_iter": 400, "ipopt.tol": 1e-30,
               "ipopt.acceptable_iter": 0})
 solve = call if sys.argv[1] == "call" else (lambda s, **kw: s(**kw))
 threading.Thread(target=lambda: (time.sleep(0.3), os.kill(os.getpid(), signal.SIGINT)),
                  daemon=True).start()
 t0 = time.perf_counter()
 try:
-    while time.perf_counter() - t0 < 3.0:     # solves back to back for 3 s
+    while time.perf_counter() - t0 < 2.0:     # solves back to back for 2 s
         solve(S, x0=1.0)
     print("FINISHED", time.perf_counter() - t0)
 except KeyboardInterrupt:
