@@ -86,7 +86,8 @@ def peak_force_per_a(tau1, tau2, km, cfg, pulse_width_s=800e-6, frequency_hz=35.
     return float(np.max(F))
 
 
-def fit_isokinetic(meta, trials, core: dict, a_of_knee, drift_factor, cfg):
+def fit_isokinetic(meta, trials, core: dict, a_of_knee, drift_factor, cfg,
+                   upstream: dict | None = None):
     """ω1, ω2 of the Anderson torque-velocity factor (Jafari eq. 2) from isokinetic trials.
 
     ``core``: the step-1 values {tau1_s, tau2_s, km, delay_s}; ``a_of_knee(θ)``: the
@@ -95,13 +96,17 @@ def fit_isokinetic(meta, trials, core: dict, a_of_knee, drift_factor, cfg):
     knee angle of the interval's middle (when that force acts: pulse time + delay), with
     θ(t) = θ_knee(φ0 + ω_c t). The crank torque is J_k s r A_TV(s J_k ω_c; ω1, ω2) F(t − d)
     + offset; ω1, ω2 and one offset per trial are fitted by IPOPT (least squares), CIs as in
-    :mod:`.estimation` (conditional on the fixed parameters). Returns (Fit, grids, predictions).
+    :mod:`.estimation` (conditional on the fixed parameters). ``upstream`` ({names, cov,
+    poly, knee_range}: the joint covariance of τ1, τ2, K_m and the a(θ) polynomial,
+    :func:`.steps.joint_covariance`) adds their uncertainty to the ω intervals,
+    Cov += S Σ Sᵀ with S = dω̂/dp (:func:`omega_sensitivity`; the Fit's ``sensitivity``,
+    over ``fixed_names``). Returns (Fit, grids, predictions).
     """
     from fesmsk.muscles.curves import anderson_torque_velocity  # noqa: PLC0415
     from fesmsk.ocp.identification.torque_map import knee_kinematics  # noqa: PLC0415
 
     tau1, tau2, km, delay = (core[n] for n in ("tau1_s", "tau2_s", "km", "delay_s"))
-    grids, data = [], []
+    grids, data, parts = [], [], []
     for t in trials:
         sign, r = KNEE_MOMENT_ARMS_M[t.muscle]
         g = tr.make_grid(t, 1.0, math.nan, cfg.base, delay)
@@ -112,6 +117,7 @@ def fit_isokinetic(meta, trials, core: dict, a_of_knee, drift_factor, cfg):
         _, J = knee_kinematics(meta, t.crank_rad + t.crank_velocity_rad_s * g.sample_t, t.side)
         grids.append(g)
         data.append((J * sign * r * F, sign * J * t.crank_velocity_rad_s, g.y))
+        parts.append((g, J * sign * r, np.asarray(knee_mid, float), drift_factor(t)))
     specs = [tr.ParamSpec("omega1_rad_per_s", "rad/s", 1.5, 0.2, 10.0, 1.0),
              tr.ParamSpec("omega2_rad_per_s", "rad/s", 3.5, 0.3, 20.0, 1.0)]
     specs += [tr.ParamSpec(f"offset_{g.trial_id}", "N·m", baseline(g), -50.0, 50.0, 1.0)
@@ -128,7 +134,124 @@ def fit_isokinetic(meta, trials, core: dict, a_of_knee, drift_factor, cfg):
         if all(np.array_equal(a, b) for a, b in zip(new, keep)):
             break
         keep = new
+    if upstream is not None:
+        S = omega_sensitivity(fit, [tuple(x[k] for x in d) for d, k in zip(data, keep)],
+                              [d[k] for d, k in zip(
+                                  _force_derivatives(parts, core, a_of_knee, upstream, cfg),
+                                  keep)])
+        fit = dataclasses.replace(
+            _with_added_covariance(fit, S @ np.asarray(upstream["cov"], float) @ S.T),
+            sensitivity=S, fixed_names=tuple(upstream["names"]),
+            fixed_values=tuple(_upstream_values(upstream, core)))
     return fit, grids, preds
+
+
+def _upstream_values(upstream, core) -> list:
+    poly = np.asarray(upstream["poly"], float)
+    return [float(poly[int(n.rsplit("_", 1)[1])]) if n.startswith("a_theta_poly_")
+            else float(core[n]) for n in upstream["names"]]
+
+
+def _force_derivatives(parts, core, a_of_knee, upstream, cfg) -> list:
+    """Per trial, ∂(gain · F)/∂p at its samples (n_samples, len(names)) for the upstream
+    parameters p (``upstream['names']``: τ1_s, τ2_s, km by forward differences, relative
+    step 1e-4; a_theta_poly_k exactly, the force being linear in a). a(θ) =
+    poly(edge(θ)) · ratio(θ) (:func:`identified_a`: ratio 1 inside the step-2 range, the
+    Anderson shape's outside), so ∂a/∂poly_k = edge(θ)^k · ratio(θ)."""
+    names, poly = list(upstream["names"]), np.asarray(upstream["poly"], float)
+    lo, hi = upstream["knee_range"]
+    tau = [core["tau1_s"], core["tau2_s"], core["km"]]
+    out = []
+    for g, gain, knee_mid, drift in parts:
+        edge = np.clip(knee_mid, lo, hi)
+        a_nom = np.asarray(a_of_knee(knee_mid), float)
+        ratio = a_nom / np.polynomial.polynomial.polyval(edge, poly)
+        rows_t, rows_a, steps = [list(tau)], [a_nom * drift], []
+        for nm in names:
+            if nm.startswith("a_theta_poly_"):
+                rows_t.append(list(tau))
+                rows_a.append(edge ** int(nm.rsplit("_", 1)[1]) * ratio * drift)
+                steps.append(None)
+            else:
+                i = ("tau1_s", "tau2_s", "km").index(nm)
+                t = list(tau)
+                h = 1e-4 * abs(t[i])
+                t[i] += h
+                rows_t.append(t)
+                rows_a.append(a_nom * drift)
+                steps.append(h)
+        T = np.array(rows_t)
+        F = tr.simulate_grid_batch(g, T[:, 0], T[:, 1], T[:, 2], np.array(rows_a), cfg.n_sub,
+                                   cfg.base.tauc_s)
+        D = np.column_stack([F[1 + j] if h is None else (F[1 + j] - F[0]) / h
+                             for j, h in enumerate(steps)])
+        out.append(np.asarray(gain, float)[:, None] * D)
+    return out
+
+
+def omega_sensitivity(fit, data, dbase) -> np.ndarray:
+    """S = dω̂/dp (2 × n_p) of the isokinetic fit ``fit`` on its kept samples ``data`` =
+    [(base, shortening velocity ω, y)] per trial, with ``dbase`` = [∂base/∂p (n_samples, n_p)]
+    per trial, by the implicit-function theorem on the fit's stationarity ∇_z ‖r‖² = 0:
+    S = −[H_zz⁻¹ H_zp]_ω with z = (ω1, ω2, offsets), r_i = base_i A_TV(ω_i; ω1, ω2) + off − y_i,
+
+        H_zz = J_zᵀJ_z + Σ r_i ∇²_z r_i,   H_zp = J_zᵀG + Σ r_i ∂²r_i/∂z∂p,
+        G = ∂r/∂p = A_TV ∂base/∂p,   ∂²r_i/∂ω_k∂p = ∂A_TV/∂ω_k ∂base_i/∂p
+
+    (the residual terms are kept: the Gauss–Newton form alone was 20–60 % off for ω2 against
+    refits). A_TV's derivatives in ω1, ω2 by central differences of its closed form.
+    Checked against refits (tests/test_identification_omega.py)."""
+    from fesmsk.muscles.curves import anderson_torque_velocity as atv  # noqa: PLC0415
+
+    w = np.asarray(fit.values[:2], float)
+    n_tr = len(data)
+    base = [np.asarray(d[0], float) for d in data]
+    vel = [np.asarray(d[1], float) for d in data]
+    y = np.concatenate([np.asarray(d[2], float) for d in data])
+    off = np.concatenate([np.full(b.size, fit.values[2 + j]) for j, b in enumerate(base)])
+
+    def A(ww):
+        return np.concatenate([np.asarray(atv(v, ww[0], ww[1]), float) for v in vel])
+
+    h = 1e-5 * np.maximum(np.abs(w), 1.0)
+    e = np.eye(2)
+    A0 = A(w)
+    dA = [(A(w + h[k] * e[k]) - A(w - h[k] * e[k])) / (2 * h[k]) for k in range(2)]
+    d2A = np.zeros((2, 2, A0.size))
+    for k in range(2):
+        for m in range(2):
+            d2A[k, m] = (A(w + h[k] * e[k] + h[m] * e[m]) - A(w + h[k] * e[k] - h[m] * e[m])
+                         - A(w - h[k] * e[k] + h[m] * e[m])
+                         + A(w - h[k] * e[k] - h[m] * e[m])) / (4 * h[k] * h[m])
+    B = np.concatenate(base)
+    r = B * A0 + off - y
+    sizes = [b.size for b in base]
+    Jz = np.column_stack([B * dA[0], B * dA[1]] + [
+        np.concatenate([np.full(n, 1.0 if i == j else 0.0) for i, n in enumerate(sizes)])
+        for j in range(n_tr)])
+    D = np.vstack([np.asarray(d, float) for d in dbase])
+    G = A0[:, None] * D
+    Hzz = Jz.T @ Jz
+    Hzz[:2, :2] += np.einsum("i,kmi->km", r * B, d2A)
+    Hzp = Jz.T @ G
+    Hzp[:2] += np.stack([(r * dA[k]) @ D for k in range(2)])
+    return -np.linalg.solve(Hzz, Hzp)[:2]
+
+
+def _with_added_covariance(fit, C_up):
+    """``fit`` with C_up added to its (ω1, ω2) block; se and CI recomputed (Student t as in
+    :func:`.estimation.solve`)."""
+    from scipy import stats  # noqa: PLC0415
+    cov = np.array(fit.cov, float)
+    cov[:2, :2] += C_up
+    dof = max(fit.residuals.size - len(fit.estimates), 1)
+    q = float(stats.t.ppf(0.5 + fit.level / 2, dof))
+    est = list(fit.estimates)
+    for k in range(2):
+        e = est[k]
+        se = float(np.sqrt(cov[k, k]))
+        est[k] = dataclasses.replace(e, se=se, ci_low=e.value - q * se, ci_high=e.value + q * se)
+    return dataclasses.replace(fit, estimates=est, cov=cov)
 
 
 def _isokinetic_solve(specs, data, cfg):

@@ -111,8 +111,9 @@ def muscle_dict(r) -> dict:
             out["anderson"]["isokinetic_fit"] = {
                 "status": f.status, "rmse_Nm": f.rmse, "r2": f.r2, "n_trials": len(iso["grids"]),
                 "trials": [g.trial_id for g in iso["grids"]],
-                "note": "CIs conditional on tau1, tau2, K_m, the delay, the drift and "
-                        "the identified a(theta) (step-2 polynomial)"}
+                "note": "CIs include the uncertainty of tau1, tau2, K_m and the a(theta) "
+                        "polynomial (joint covariance, Gauss-Newton sensitivity of the "
+                        "isokinetic fit); conditional on the delay and the drift"}
     return out
 
 

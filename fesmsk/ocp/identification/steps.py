@@ -503,9 +503,13 @@ def identify_muscle(data, muscle: str, cfg: IdentificationConfig = Identificatio
                        * res.drift_factor(by_id[g.trial_id].session_time_s), baseline(g), cfg)
 
     if iso_trials and anderson is not None:
+        upstream = None
+        if joint is not None and np.all(np.isfinite(joint[1])):
+            upstream = {"names": list(joint[0]), "cov": joint[1], "poly": poly,
+                        "knee_range": (float(knee.min()), float(knee.max()))}
         fit_iso, g_iso, p_iso = fit_isokinetic(
             data.meta, iso_trials, core, a_fun, lambda t: res.drift_factor(t.session_time_s),
-            cfg)
+            cfg, upstream=upstream)
         res.isokinetic = {"fit": fit_iso, "grids": g_iso, "predictions": p_iso}
     # held-out prediction with the complete model
     gh = _grids(data.meta, held, b, core["delay_s"])

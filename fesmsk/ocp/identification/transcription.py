@@ -172,6 +172,35 @@ def simulate_grid(grid: ContractionGrid, tau1, tau2, km, a, n_sub=N_SUB_DEFAULT,
     return F, np.where(kk >= 0, out, 0.0)
 
 
+def simulate_grid_batch(grid: ContractionGrid, tau1, tau2, km, a, n_sub=N_SUB_DEFAULT,
+                        tauc_s=0.011) -> np.ndarray:
+    """:func:`simulate_grid`'s force at the grid's samples for K parameter sets at once:
+    ``tau1``, ``tau2``, ``km`` (K,) and ``a`` (K, n_intervals); returns (K, n_samples). One
+    mapped Function call per interval, whatever K (the sensitivities of the isokinetic fit,
+    :func:`fesmsk.ocp.identification.anderson.omega_sensitivity`)."""
+    flow = force_flow(substeps(grid, n_sub), float(tauc_s))
+    nI = grid.n_intervals
+    t1, t2, k_m = (np.asarray(v, float).ravel() for v in (tau1, tau2, km))
+    K = t1.size
+    A = np.broadcast_to(np.asarray(a, float), (K, nI))
+    fk = flow.map(K)
+    F = np.zeros((grid.node_t.size, K))
+    for k in range(nI):
+        F[k + 1] = np.asarray(fk(F[k][None, :], grid.e[k], grid.c[k], grid.g[k],
+                                 grid.node_t[k + 1] - grid.node_t[k], t1[None, :],
+                                 t2[None, :], k_m[None, :], A[:, k][None, :])).ravel()
+    kk, dt = grid.sample_k, grid.sample_dt
+    kc = np.clip(kk, 0, None)
+    n = kk.size
+    rep = lambda v: np.tile(np.asarray(v, float), K)[None, :]       # noqa: E731
+    out = np.asarray(flow.map(n * K)(F[kc].T.ravel()[None, :], rep(grid.e[kc]),
+                                     rep(grid.c[kc]), rep(grid.g[kc]), rep(dt),
+                                     np.repeat(t1, n)[None, :], np.repeat(t2, n)[None, :],
+                                     np.repeat(k_m, n)[None, :],
+                                     A[:, kc].ravel()[None, :])).reshape(K, n)
+    return np.where(kk[None, :] >= 0, out, 0.0)
+
+
 @dataclass(frozen=True)
 class ParamSpec:
     """An unknown parameter: physical value = scale * z, bounds in physical units."""
