@@ -5,6 +5,13 @@ inputs u and interval data d are constant, so the state follows ``plant.ode(x, u
 with s the time since d was set. :class:`PlantStepper` integrates it by ⌈Δ/h_max⌉ equal
 classical RK4 substeps (:func:`fesmsk.numerics.rk4_step`); the substep is one cached
 ``mapaccum`` Function per substep count, so an event interval costs one Function call.
+
+That call goes through a CasADi ``FunctionBuffer`` bound to numpy arrays the stepper owns
+(the substep times s_k = k h computed inside the Function, only the last state returned):
+~1 µs of call overhead instead of the ~60–150 µs of a Python ``Function`` call that converts
+its arguments to ``DM`` and its result back, which was most of a short interval's cost (an
+uncertainty draw's 2300 intervals of ≤ 10 substeps). The arithmetic is the same ``mapaccum``
+of the same substep: the states are equal bitwise (``tests/test_simulation.py``).
 """
 
 from __future__ import annotations
@@ -51,18 +58,47 @@ class PlantStepper:
             self._substep = ca.Function(f"{plant.name}_rk4_substep", [x, u, d, s0, h], [x1],
                                         ["x", "u", "d", "s0", "h"], ["x1"], {"cse": True})
         self._cache = {}
+        # the buffers the compiled chains read and write (FunctionBuffer, see advance)
+        self._x, self._u = np.zeros(plant.nx), np.zeros(plant.nu)
+        self._d, self._h = np.zeros(plant.n_data), np.zeros(1)
+        self._th = (np.zeros(0) if self._theta is None
+                    else np.array(self._theta, float).ravel())
+        self._out = np.zeros(plant.nx)
+        self._final = {}
 
     def _chain(self, n: int) -> ca.Function:
+        """(x, u, d, s0 (1 x n), h[, theta]) -> the n states after each substep."""
         if n not in self._cache:
             self._cache[n] = self._substep.mapaccum(f"{self.plant.name}_rk4_x{n}", n)
         return self._cache[n]
 
+    def _trigger(self, n: int):
+        """The evaluation of (x, u, d, h[, theta]) -> the state after n substeps of h (the
+        substep times k h, k < n, as numpy's ``arange(n) * h``), bound to the stepper's
+        buffers."""
+        if n not in self._final:
+            x, u = ca.MX.sym("x", self.plant.nx), ca.MX.sym("u", self.plant.nu)
+            d, h = ca.MX.sym("d", self.plant.n_data), ca.MX.sym("h")
+            ins = [x, u, d, h]
+            args = [x, u, d, h * ca.DM(np.arange(n, dtype=float)).T, h]
+            if self._theta is not None:
+                th = ca.MX.sym("theta", self._th.size)
+                ins.append(th)
+                args.append(th)
+            xs = self._chain(n)(*args)
+            f = ca.Function(f"{self.plant.name}_rk4_final{n}", ins, [xs[:, n - 1]])
+            buf, trigger = f.buffer()
+            for i, a in enumerate((self._x, self._u, self._d, self._h, self._th)[:len(ins)]):
+                buf.set_arg(i, memoryview(a))
+            buf.set_res(0, memoryview(self._out))
+            self._final[n] = (f, buf, trigger)      # f and buf must outlive the trigger
+        return self._final[n][2]
+
     def advance(self, x, u, d, span_s: float) -> np.ndarray:
         """State after ``span_s`` seconds with inputs u and data d held (d set at s = 0)."""
         n = max(1, math.ceil(span_s / self.max_step_s - 1e-9))
-        h = span_s / n
-        args = (x, u, d, ca.DM(np.arange(n) * h).T, h)
-        if self._theta is not None:
-            args = (*args, self._theta)
-        xs = self._chain(n)(*args)
-        return np.array(xs[:, -1]).ravel()
+        trigger = self._trigger(n)
+        self._x[:], self._u[:], self._d[:] = x, u, d
+        self._h[0] = span_s / n
+        trigger()
+        return self._out.copy()
