@@ -8,6 +8,7 @@ non-finite numbers raise :class:`~fesmsk.errors.InputError` naming the file and 
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 from pathlib import Path
@@ -15,7 +16,7 @@ from typing import Any, Mapping, TypeVar
 
 import yaml
 
-from fesmsk._paths import model_file
+from fesmsk._paths import model_file, models_dir
 from fesmsk.errors import InputError
 
 T = TypeVar("T")
@@ -35,9 +36,15 @@ def load_yaml(path: str | Path, field: str = "file") -> Any:
                              "models/)") from None
     if not p.is_file():
         raise InputError(field, str(path), "is a folder, not a YAML file")
+    key = _shipped_key(p)
+    if key is not None and key in _SHIPPED:
+        return copy.deepcopy(_SHIPPED[key])
     try:
         with open(p, encoding="utf-8") as fh:
-            return yaml.safe_load(fh)
+            data = yaml.safe_load(fh)
+        if key is not None:
+            _SHIPPED[key] = copy.deepcopy(data)
+        return data
     except yaml.YAMLError as exc:
         first = " ".join(str(exc).split())[:160]
         raise InputError(field, str(path), f"is not valid YAML ({first})") from None
@@ -45,6 +52,22 @@ def load_yaml(path: str | Path, field: str = "file") -> Any:
         raise InputError(field, str(path), "is not a UTF-8 text file (binary?)") from None
     except OSError as exc:
         raise InputError(field, str(path), f"cannot be read ({exc.strerror})") from None
+
+
+#: parsed shipped files (under models/), keyed by path, size and modification time: a study
+#: that builds a controller per uncertainty draw parses its preset files once per process
+_SHIPPED: dict = {}
+
+
+def _shipped_key(p: Path):
+    """(path, size, mtime) of a file under the models/ folder, else None (never cached)."""
+    try:
+        rp = p.resolve()
+        rp.relative_to(models_dir().resolve())
+        st = rp.stat()
+    except (ValueError, OSError, FileNotFoundError):
+        return None
+    return str(rp), st.st_size, st.st_mtime_ns
 
 
 def load_mapping(path: str | Path, field: str = "file") -> dict:

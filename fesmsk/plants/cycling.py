@@ -77,14 +77,35 @@ def _reference(ding: d7.Ding2007Params, spec: CyclingPlantSpec) -> tuple[float, 
                          float(spec.reference_pulse_width_s))
 
 
-@lru_cache(maxsize=256)
+#: (Ding parameters, frequency, width) -> (F_ref, A_ref) of :func:`_reference_of`
+_REFERENCES: dict = {}
+_REFERENCES_MAX = 4096
+
+
 def _reference_of(ding: d7.Ding2007Params, frequency_hz: float, pulse_width_s: float):
     """:func:`_reference` cached per Ding parameters (the two legs share theirs)."""
-    flat = dataclasses.replace(ding, a_scale_N_per_s=_a_max(ding), a_theta_poly=(),
-                               a_theta_range_rad=())
-    f_ref = d7.train_peak_force_N(flat, frequency_hz, pulse_width_s)
-    a_ref = float(d7.pulse_amplitude(pulse_width_s, flat))
-    return f_ref, a_ref
+    key = (ding, float(frequency_hz), float(pulse_width_s))
+    if key not in _REFERENCES:
+        prime_references((ding,), frequency_hz, pulse_width_s)
+    return _REFERENCES[key]
+
+
+def prime_references(dings, frequency_hz: float, pulse_width_s: float) -> None:
+    """Compute the (F_ref, A_ref) of many Ding parameter sets at once into the cache of
+    :func:`_reference_of` (:func:`~fesmsk.muscles.activation.ding2007.train_peak_forces_N`:
+    one batched integration, equal bitwise to one at a time): a chunk of uncertainty draws
+    pays ~one reference train instead of one per draw (0.1 s each)."""
+    f, pw = float(frequency_hz), float(pulse_width_s)
+    todo = list(dict.fromkeys(d for d in dings if (d, f, pw) not in _REFERENCES))
+    if not todo:
+        return
+    flats = [dataclasses.replace(d, a_scale_N_per_s=_a_max(d), a_theta_poly=(),
+                                 a_theta_range_rad=()) for d in todo]
+    peaks = d7.train_peak_forces_N(flats, f, pw)
+    if len(_REFERENCES) + len(todo) > _REFERENCES_MAX:
+        _REFERENCES.clear()
+    for d, flat, f_ref in zip(todo, flats, peaks):
+        _REFERENCES[(d, f, pw)] = (f_ref, float(d7.pulse_amplitude(pw, flat)))
 
 
 #: the ``theta`` input of the ``*_theta`` functions (``ding_parameters``): per muscle, in the

@@ -185,8 +185,15 @@ def _run_draws(task, run, n, seed, workers, scheduler, progress) -> tuple[list, 
                       "uncertainty draws"), report
 
 
+#: draws per pool task at most (a chunk's subjects share one batched reference train)
+MAX_CHUNK = 16
+
+
 def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list:
-    """[fn(*t) for t in tasks] on the pool or Dask, with a tqdm bar when ``progress``."""
+    """[fn(*t) for t in tasks] on the pool or Dask, with a tqdm bar when ``progress``.
+
+    The draws go in chunks (:func:`run_chunk`, ~4 per worker, at most :data:`MAX_CHUNK`
+    draws): a chunk computes its subjects' reference trains together and pickles once."""
     from fesmsk.parallel import TaskRunner  # noqa: PLC0415
 
     bar = None
@@ -195,11 +202,54 @@ def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list
         bar = tqdm(total=len(tasks), desc=desc, unit="draw", leave=False)
     try:
         with TaskRunner(workers, scheduler) as runner:
-            return runner.map(fn, tasks,
-                              on_done=(lambda: bar.update(1)) if bar is not None else None)
+            n_chunks = min(len(tasks), max(4 * runner.n_parallel,
+                                           math.ceil(len(tasks) / MAX_CHUNK)))
+            chunks = [c.tolist() for c in np.array_split(np.arange(len(tasks)), n_chunks)
+                      if c.size]
+            sizes = sorted((len(c) for c in chunks), reverse=True)   # differ by 1 at most
+            outs = runner.map(run_chunk, [(fn, [tasks[i] for i in c]) for c in chunks],
+                              on_done=(lambda: bar.update(sizes.pop()))
+                              if bar is not None else None)
     finally:
         if bar is not None:
             bar.close()
+    return [o for chunk in outs for o in chunk]
+
+
+def run_chunk(fn, tasks) -> list:
+    """[fn(*t) for t in tasks] (a pool task): first the (F_ref, A_ref) reference trains of
+    every identified subject among the tasks' arguments in one batched integration
+    (:func:`fesmsk.plants.cycling.prime_references`, equal bitwise to one at a time)."""
+    _prime_references(tasks)
+    return [fn(*t) for t in tasks]
+
+
+def _prime_references(tasks) -> None:
+    from fesmsk.errors import FesmskError  # noqa: PLC0415
+    from fesmsk.plants.cycling import prime_references  # noqa: PLC0415
+    from fesmsk.plants.identified import identified_muscles  # noqa: PLC0415
+    from fesmsk.plants.rowing_spec import RowingPlantSpec  # noqa: PLC0415
+    from fesmsk.plants.spec import CyclingPlantSpec  # noqa: PLC0415
+    from fesmsk.studies.specs import IdentifiedSubject  # noqa: PLC0415
+
+    dings = {}
+    for t in tasks:
+        for a in t:
+            ident = a if isinstance(a, IdentifiedSubject) else getattr(
+                getattr(a, "subject", None), "identified", None)
+            if isinstance(ident, IdentifiedSubject):
+                kind = RowingPlantSpec if type(a).__name__.startswith("Rowing") else \
+                    CyclingPlantSpec
+                try:
+                    ms = identified_muscles(ident)
+                except FesmskError:           # the draw's own run reports it
+                    continue
+                dings.setdefault(kind, []).extend(m.ding for m in ms)
+    for kind, ds in dings.items():            # the plant spec's default reference train
+        try:
+            prime_references(ds, kind.reference_frequency_hz, kind.reference_pulse_width_s)
+        except FesmskError:                   # a draw's width below p_d0: one at a time
+            pass
 
 
 def summarise(outs: list, report: dict) -> dict:

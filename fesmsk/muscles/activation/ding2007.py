@@ -34,7 +34,8 @@ from fesmsk.params import build, load_mapping
 
 __all__ = ["Ding2007Params", "DING2007_DEFAULT", "COELHO2025", "pulse_amplitude", "force_scale", "force_rhs",
            "calcium_between_pulses", "r_jump", "a_of_theta", "interval_step", "system",
-           "simulate", "load_params", "force_transition", "train_peak_force_N"]
+           "simulate", "load_params", "force_transition", "train_peak_force_N",
+           "train_peak_forces_N"]
 
 STATES = ("e", "c_N", "F_N")
 FATIGUE_STATES = STATES + ("A_N_per_s", "tau1_s", "km")
@@ -195,22 +196,45 @@ def train_peak_force_N(params: Ding2007Params, frequency_hz: float, pulse_width_
     plants (``fesmsk.plants``): the force of the strongest train the stimulator delivers.
     Computed exactly per interval with :func:`force_transition` (F_{k+1} = Φ F_k + Ψ A),
     the peak taken on 17 samples per interval (cached per arguments)."""
+    return train_peak_forces_N((params,), frequency_hz, pulse_width_s, duration_s,
+                               knee_rad)[0]
+
+
+def train_peak_forces_N(params_seq, frequency_hz: float, pulse_width_s: float,
+                        duration_s: float = 2.0, knee_rad=None) -> list:
+    """:func:`train_peak_force_N` of each of ``params_seq`` (Ding2007Params), those sharing
+    R0 and τc integrated together: one :func:`force_transition` over all of them, so that N
+    muscles cost about one (uncertainty draws build hundreds). Element by element the same
+    floating-point operations as one at a time: the results are equal bitwise."""
     from fesmsk.muscles.activation.pulses import calcium_after_pulses, pulse_train  # noqa: PLC0415
 
+    params_seq = tuple(params_seq)
     tp = pulse_train(frequency_hz, duration_s)
-    A = float(pulse_amplitude(pulse_width_s, params, knee_rad=knee_rad))
-    if not A > 0:
-        raise InputError("pulse_width_s", pulse_width_s, f"must exceed p_d0 = "
-                         f"{params.pd0_s * 1e6:.1f} µs to evoke force")
-    e0, c0 = calcium_after_pulses(tp, params.r0, params.tauc_s)
     s = np.linspace(0.0, 1.0 / frequency_hz, 17)
-    phi, psi = force_transition(e0, c0, s, params.tau1_s, params.tau2_s, params.km,
-                                params.tauc_s)
-    F, peak = 0.0, 0.0
-    for k in range(tp.size):
-        Fk = phi[k] * F + psi[k] * A
-        peak, F = max(peak, float(np.max(Fk))), float(Fk[-1])
-    return peak
+    amps = []
+    for p in params_seq:
+        A = float(pulse_amplitude(pulse_width_s, p, knee_rad=knee_rad))
+        if not A > 0:
+            raise InputError("pulse_width_s", pulse_width_s, f"must exceed p_d0 = "
+                             f"{p.pd0_s * 1e6:.1f} µs to evoke force")
+        amps.append(A)
+    groups: dict = {}
+    for i, p in enumerate(params_seq):
+        groups.setdefault((float(p.r0), float(p.tauc_s)), []).append(i)
+    out = [0.0] * len(params_seq)
+    for (r0, tauc), idx in groups.items():
+        e0, c0 = calcium_after_pulses(tp, r0, tauc)
+        col = [np.array([[float(getattr(params_seq[i], k))] for i in idx])
+               for k in ("tau1_s", "tau2_s", "km")]
+        phi, psi = force_transition(e0, c0, s, *col, tauc)      # (B, pulses, 17)
+        A = np.array([amps[i] for i in idx])
+        F, peak = np.zeros(len(idx)), np.zeros(len(idx))
+        for k in range(tp.size):
+            Fk = phi[:, k] * F[:, None] + psi[:, k] * A[:, None]
+            peak, F = np.maximum(peak, np.max(Fk, axis=1)), Fk[:, -1].copy()
+        for j, i in enumerate(idx):
+            out[i] = float(peak[j])
+    return out
 
 
 def load_params(path="muscles/ding2007.yaml") -> Ding2007Params:
