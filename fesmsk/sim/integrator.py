@@ -17,6 +17,7 @@ of the same substep: the states are equal bitwise (``tests/test_simulation.py``)
 from __future__ import annotations
 
 import math
+import weakref
 
 import casadi as ca
 import numpy as np
@@ -24,7 +25,13 @@ import numpy as np
 from fesmsk.errors import check_range
 from fesmsk.numerics import rk4_step
 
-__all__ = ["PlantStepper"]
+__all__ = ["PlantStepper", "NumpyFunction"]
+
+
+#: per plant (or draw template) and kind: the RK4 substep and its n-substep Functions, so
+#: that the simulations of one plant — every uncertainty draw of a subject — build, generate
+#: and load them once per process
+_SHARED = weakref.WeakKeyDictionary()
 
 
 class PlantStepper:
@@ -34,30 +41,28 @@ class PlantStepper:
     integrated with the template's substep, its parameters ``plant.theta`` an input: that
     substep is the same for every draw of a subject, so with ``codegen`` on (:mod:`fesmsk.codegen`,
     default ``auto``) it is compiled to C once and cached on disk; with ``off`` (the test
-    suite) the plant's own VM substep is used, unchanged."""
+    suite) the plant's own VM substep is used, unchanged. The substep and its chains are
+    shared by the steppers of one plant (or template) in a process."""
 
     def __init__(self, plant, max_step_s: float = 5e-4, codegen: str | None = None):
-        from fesmsk.codegen import codegen_mode, compiled  # noqa: PLC0415
+        from fesmsk.codegen import codegen_mode  # noqa: PLC0415
         self.plant = plant
         self.max_step_s = check_range("max_step_s", max_step_s, 1e-6, 5e-3, "s")
-        x = ca.SX.sym("x", plant.nx)
-        u, d = ca.SX.sym("u", plant.nu), ca.SX.sym("d", plant.n_data)
-        s0, h = ca.SX.sym("s0"), ca.SX.sym("h")
         tpl = getattr(plant, "template", None)
         self._theta = None
         if tpl is not None and codegen_mode(codegen) != "off":
-            th = ca.SX.sym("theta", len(plant.theta))
-            ode = tpl.functions["ode_theta"]
-            x1 = rk4_step(lambda s, y: ode(y, u, d, s, th), s0, x, h)
-            f = ca.Function(f"{tpl.name}_rk4_substep_theta", [x, u, d, s0, h, th], [x1],
-                            ["x", "u", "d", "s0", "h", "theta"], ["x1"], {"cse": True})
-            self._substep = compiled({"substep": f}, codegen, tag="fesmsk_sim")["substep"]
+            mode = codegen_mode(codegen)
+            self._shared = _SHARED.setdefault(tpl, {}).setdefault(("theta", mode), {})
+            if "substep" not in self._shared:
+                self._shared["substep"] = _theta_substep(tpl, len(plant.theta), codegen)
             self._theta = ca.DM(np.asarray(plant.theta, float))
         else:
-            x1 = rk4_step(lambda s, y: plant.ode(y, u, d, s), s0, x, h)
-            self._substep = ca.Function(f"{plant.name}_rk4_substep", [x, u, d, s0, h], [x1],
-                                        ["x", "u", "d", "s0", "h"], ["x1"], {"cse": True})
-        self._cache = {}
+            self._shared = _SHARED.setdefault(plant, {}).setdefault(("vm",), {})
+            if "substep" not in self._shared:
+                self._shared["substep"] = _substep(plant)
+        self._substep = self._shared["substep"]
+        self._cache = self._shared.setdefault("chain", {})
+        self._functions = self._shared.setdefault("final", {})
         # the buffers the compiled chains read and write (FunctionBuffer, see advance)
         self._x, self._u = np.zeros(plant.nx), np.zeros(plant.nu)
         self._d, self._h = np.zeros(plant.n_data), np.zeros(1)
@@ -77,18 +82,21 @@ class PlantStepper:
         substep times k h, k < n, as numpy's ``arange(n) * h``), bound to the stepper's
         buffers."""
         if n not in self._final:
-            x, u = ca.MX.sym("x", self.plant.nx), ca.MX.sym("u", self.plant.nu)
-            d, h = ca.MX.sym("d", self.plant.n_data), ca.MX.sym("h")
-            ins = [x, u, d, h]
-            args = [x, u, d, h * ca.DM(np.arange(n, dtype=float)).T, h]
-            if self._theta is not None:
-                th = ca.MX.sym("theta", self._th.size)
-                ins.append(th)
-                args.append(th)
-            xs = self._chain(n)(*args)
-            f = ca.Function(f"{self.plant.name}_rk4_final{n}", ins, [xs[:, n - 1]])
+            f = self._functions.get(n)
+            if f is None:
+                x, u = ca.MX.sym("x", self.plant.nx), ca.MX.sym("u", self.plant.nu)
+                d, h = ca.MX.sym("d", self.plant.n_data), ca.MX.sym("h")
+                ins = [x, u, d, h]
+                args = [x, u, d, h * ca.DM(np.arange(n, dtype=float)).T, h]
+                if self._theta is not None:
+                    th = ca.MX.sym("theta", self._th.size)
+                    ins.append(th)
+                    args.append(th)
+                xs = self._chain(n)(*args)
+                f = self._functions[n] = ca.Function(f"{self.plant.name}_rk4_final{n}", ins,
+                                                     [xs[:, n - 1]])
             buf, trigger = f.buffer()
-            for i, a in enumerate((self._x, self._u, self._d, self._h, self._th)[:len(ins)]):
+            for i, a in enumerate((self._x, self._u, self._d, self._h, self._th)[:f.n_in()]):
                 buf.set_arg(i, memoryview(a))
             buf.set_res(0, memoryview(self._out))
             self._final[n] = (f, buf, trigger)      # f and buf must outlive the trigger
@@ -102,3 +110,53 @@ class PlantStepper:
         self._h[0] = span_s / n
         trigger()
         return self._out.copy()
+
+
+def _substep(plant) -> ca.Function:
+    """The plant's RK4 substep (x, u, d, s0, h) -> x1 (CasADi VM)."""
+    x = ca.SX.sym("x", plant.nx)
+    u, d = ca.SX.sym("u", plant.nu), ca.SX.sym("d", plant.n_data)
+    s0, h = ca.SX.sym("s0"), ca.SX.sym("h")
+    x1 = rk4_step(lambda s, y: plant.ode(y, u, d, s), s0, x, h)
+    return ca.Function(f"{plant.name}_rk4_substep", [x, u, d, s0, h], [x1],
+                       ["x", "u", "d", "s0", "h"], ["x1"], {"cse": True})
+
+
+def _theta_substep(tpl, n_theta: int, codegen) -> ca.Function:
+    """A template's RK4 substep (x, u, d, s0, h, theta) -> x1, compiled (:mod:`fesmsk.codegen`)."""
+    from fesmsk.codegen import compiled  # noqa: PLC0415
+    x = ca.SX.sym("x", tpl.nx)
+    u, d = ca.SX.sym("u", tpl.nu), ca.SX.sym("d", tpl.n_data)
+    s0, h = ca.SX.sym("s0"), ca.SX.sym("h")
+    th = ca.SX.sym("theta", n_theta)
+    ode = tpl.functions["ode_theta"]
+    x1 = rk4_step(lambda s, y: ode(y, u, d, s, th), s0, x, h)
+    f = ca.Function(f"{tpl.name}_rk4_substep_theta", [x, u, d, s0, h, th], [x1],
+                    ["x", "u", "d", "s0", "h", "theta"], ["x1"], {"cse": True})
+    return compiled({"substep": f}, codegen, tag="fesmsk_sim")["substep"]
+
+
+class NumpyFunction:
+    """A CasADi Function of dense vector inputs and outputs called with minimal overhead:
+    through a ``FunctionBuffer`` bound to numpy arrays (``fn(*vectors)`` -> tuple of
+    copies). The same evaluation as ``fn(...)`` on DMs, without the conversions."""
+
+    def __init__(self, fn: ca.Function):
+        for sp in [fn.sparsity_in(i) for i in range(fn.n_in())] + \
+                [fn.sparsity_out(i) for i in range(fn.n_out())]:
+            if not sp.is_dense() or (sp.size1() > 1 and sp.size2() > 1):
+                raise ValueError(f"{fn.name()}: dense vector arguments only")
+        self.fn = fn
+        self._in = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
+        self._out = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
+        self._buf, self._trigger = fn.buffer()
+        for i, a in enumerate(self._in):
+            self._buf.set_arg(i, memoryview(a))
+        for i, a in enumerate(self._out):
+            self._buf.set_res(i, memoryview(a))
+
+    def __call__(self, *args) -> tuple:
+        for a, v in zip(self._in, args):
+            a[:] = np.ravel(v)
+        self._trigger()
+        return tuple(a.copy() for a in self._out)

@@ -20,9 +20,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from fesmsk.errors import InputError, SolverError, check_range
-from fesmsk.muscles.activation.pulses import calcium_between_pulses
+from fesmsk.muscles.activation.pulses import r_jump
 from fesmsk.muscles.channels import split_side, with_side
-from fesmsk.sim.integrator import PlantStepper
+from fesmsk.sim.integrator import NumpyFunction, PlantStepper
 from fesmsk.sim.metrics import cycling_metrics
 from fesmsk.sim.trajectory import PulseLog, Trajectory
 
@@ -89,7 +89,9 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
     is_out = np.isin(grid, np.round(outs, 12)) | (grid == grid[-1])
 
     stepper = PlantStepper(plant, o.max_step_s)
-    inp = plant.input
+    inp = NumpyFunction(plant.input)             # numpy in, numpy out: no DM conversions
+    f_aw = plant.functions.get("amplitude_of_width")
+    f_aw = NumpyFunction(f_aw) if f_aw is not None else None
     if o.initial_state:
         x = np.asarray(o.initial_state, float).copy()
         if x.shape != (plant.nx,):
@@ -102,6 +104,8 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
     n_extra = plant.nu - nm                          # a controlled clutch's command
     i_f = plant.state_index("flywheel_dot") if "flywheel_dot" in plant.state_names else None
     tauc = np.array([p.tauc_s for p in plant.ding])
+    r0 = np.array([p.r0 for p in plant.ding])
+    decays = {}                                  # span -> exp(-span/τc), the few grid steps
     e, c, A = np.zeros(nm), np.zeros(nm), np.zeros(nm)
     last = np.full(nm, -np.inf)
     width_now = np.zeros(nm)
@@ -127,12 +131,12 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
             widths = np.asarray(controller.pulse(t, x[i_q], x[i_qd]), float)
             fired = widths > 0
             if np.any(fired):
-                e = np.where(fired, plant.pulse_jump(e, t - last), e)
+                e = np.where(fired, e + r_jump(t - last, r0, tauc), e)   # plant.pulse_jump
                 last = np.where(fired, t, last)
-                rho = plant.controls_of_widths(widths)
+                rho = widths if f_aw is None else f_aw(widths)[0]   # plant.controls_of_widths
                 if plant.np_ > nm:                   # non-pulse controls (rowing arm force)
                     rho = np.concatenate([rho, np.zeros(plant.np_ - nm)])
-                A = np.where(fired, np.array(inp(x, rho)).ravel()[:nm], A)
+                A = np.where(fired, inp(x, rho)[0][:nm], A)
                 width_now = np.where(fired, widths, width_now)
             plog.append((t, x[i_q], w_meas, controller.intensity, np.where(fired, widths, 0.0)))
         if is_out[j]:
@@ -147,8 +151,11 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
             break
         span = grid[j + 1] - t
         x = stepper.advance(x, _inputs(A, controller, n_extra), np.concatenate([e, c]), span)
-        if nm:
-            e, c = calcium_between_pulses(e, c, span, tauc)
+        if nm:          # calcium_between_pulses, exp(-span/τc) computed once per span
+            decay = decays.get(span)
+            if decay is None:
+                decay = decays[span] = np.exp(-span / tauc)
+            e, c = e * decay, (c + e * span / tauc) * decay
         if not np.all(np.isfinite(x)):
             raise SolverError(f"simulation diverged at t = {t:.4f} s", "non-finite state")
         if bar is not None:
