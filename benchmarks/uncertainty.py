@@ -5,7 +5,7 @@ Run: ``python benchmarks/uncertainty.py [--draws 200] [--workers 2]`` (from the 
 root). The subject: one virtual subject of ``fesmsk data synth`` (seed 3, σ = 0.3 N·m,
 coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
 
-    BENCHMARK uncertainty closed_loop draws= workers= wall_s= per_draw_s= nominal_s= ratio=
+    BENCHMARK uncertainty closed_loop draws= workers= wall_s= per_draw_s= nominal_s= ratio= cpu_s= load1=
         (the 10 s ``fesmsk simulate --params P --controller pi --cadence-rpm 20`` run on N
          draws; ratio = wall of the draws / N × the nominal run's wall, in the same run)
     BENCHMARK uncertainty pattern_replay draws= workers= wall_s= per_draw_s=
@@ -14,15 +14,18 @@ coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
         (the same pattern's delta-method band, fesmsk.studies.linearised, against the
          sampled draws' standard deviations; goal: ≤ 2 s)
 
-Issue 20's goal for the first: 200 draws ≤ 60 s on 2 workers. Every draw compiles its own
-plant (the Ding parameters are constants of the compiled Functions): that, not the
-integration, is most of a draw's cost (printed: ``compile_s``).
+Issue 20's goal for the first: 200 draws ≤ 60 s on 2 workers. The closed-loop line also
+prints ``cpu_s`` (CPU seconds of the draws, this process and its pool workers) and the
+machine's 1-minute load: on a shared machine, cpu_s / workers is the wall time on idle
+cores. ``compile_s``: one plant's full compile (a draw is built from the subject's compiled
+template instead, ``fesmsk.plants.cycling.plant_at``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -67,15 +70,28 @@ def closed_loop(run, a, build_cycle_plant, simulate) -> None:
     plant, _, prog, opts, _ = run.build()
     tr = simulate(plant, prog, opts)
     nominal = time.perf_counter() - t0
+    c0 = _cpu_s()
     t0 = time.perf_counter()
     res = CyclingRun(**{**run.__dict__, "uncertainty_draws": a.draws}).run(workers=a.workers)
     wall = time.perf_counter() - t0 - nominal
+    cpu = _cpu_s() - c0 - nominal
     fails = res.uncertainty["summary"]["failed"]
     print(f"BENCHMARK uncertainty closed_loop draws={a.draws} workers={a.workers} "
           f"wall_s={wall:.1f} per_draw_s={wall / a.draws:.3f} nominal_s={nominal:.2f} "
           f"compile_s={compile_s:.2f} ratio={wall / (a.draws * nominal):.2f} failed={fails} "
+          f"cpu_s={cpu:.1f} load1={os.getloadavg()[0]:.2f} "
           f"target_60s={'met' if wall <= 60 else 'missed'}", flush=True)
     del tr
+
+
+def _cpu_s() -> float:
+    """CPU seconds of this process and its finished children (the pool's workers, once the
+    pool is shut down): with other jobs on the machine, cpu_s / workers is the wall time the
+    draws would take on idle cores (the wall includes the waits for a core)."""
+    import resource
+    return sum(getattr(resource.getrusage(w), f) for w in (resource.RUSAGE_SELF,
+                                                           resource.RUSAGE_CHILDREN)
+               for f in ("ru_utime", "ru_stime"))
 
 
 def _pattern_cases(ident, a) -> None:

@@ -14,6 +14,8 @@ of ``ramp_s`` at each change (Ramos eq. 4.1: ω = (ω_2 − ω_1)(t − t_r1)/(t
 
 from __future__ import annotations
 
+import bisect
+
 import math
 from dataclasses import dataclass
 
@@ -56,6 +58,15 @@ class ReferenceProfile:
 
     def __call__(self, t_s):
         """Reference (rad/s) at ``t_s`` (scalar or array)."""
+        if np.ndim(t_s) == 0:                  # a float path, the same arithmetic
+            t = float(t_s)
+            k = min(max(bisect.bisect_right(self.start_s, t) - 1, 0), len(self.start_s) - 1)
+            out = float(self.levels_rad_s[k])
+            if self.ramp_s > 0 and len(self.start_s) > 1 and k > 0:
+                prev = float(self.levels_rad_s[k - 1])
+                frac = min(max((t - float(self.start_s[k])) / self.ramp_s, 0.0), 1.0)
+                out = prev + (out - prev) * frac
+            return out
         t = np.asarray(t_s, float)
         s, v = np.asarray(self.start_s, float), np.asarray(self.levels_rad_s, float)
         k = np.clip(np.searchsorted(s, t, side="right") - 1, 0, len(s) - 1)

@@ -50,12 +50,21 @@ def in_window(angle_rad, on_rad, off_rad):
     """True where ``angle_rad`` lies in [on, off) on the circle (wraps through 0 if on > off).
 
     Vectorised over all arguments. on == off is an empty window; use (0, 2π) for always-on.
+    Scalars take a float path (Python's % is numpy's mod bitwise; a numpy bool returned).
     """
+    if np.ndim(angle_rad) == 0 and np.ndim(on_rad) == 0 and np.ndim(off_rad) == 0:
+        return _in_window_scalar(float(angle_rad), float(on_rad), float(off_rad))
     a = np.mod(np.asarray(angle_rad, float), TWO_PI)
     on = np.mod(np.asarray(on_rad, float), TWO_PI)
     span = np.asarray(off_rad, float) - np.asarray(on_rad, float)
     span = np.where(np.abs(span) >= TWO_PI, TWO_PI, np.mod(span, TWO_PI))
     return np.mod(a - on, TWO_PI) < span
+
+
+def _in_window_scalar(a: float, on: float, off: float):
+    span = off - on
+    span = TWO_PI if abs(span) >= TWO_PI else span % TWO_PI
+    return np.bool_((a % TWO_PI - on % TWO_PI) % TWO_PI < span)
 
 
 @dataclass(frozen=True)
@@ -101,6 +110,14 @@ class WindowSchedule:
 
     def active(self, crank_angle_rad, crank_velocity_rad_s=0.0) -> dict:
         """{'<channel>_<side>': bool (array)}: channels on at this crank angle and velocity."""
+        if np.ndim(crank_angle_rad) == 0 and np.ndim(crank_velocity_rad_s) == 0:
+            lead = float(crank_angle_rad) + max(float(crank_velocity_rad_s), 0.0) * self.delay_s
+            out = {}
+            for side, phase in (("r", 0.0), ("l", self.left_offset_rad)):
+                for w in self.windows:
+                    out[f"{w.channel}_{side}"] = _in_window_scalar(lead, w.on_rad + phase,
+                                                                   w.off_rad + phase)
+            return out
         lead = np.asarray(crank_angle_rad, float) + self.shift_rad(crank_velocity_rad_s)
         out = {}
         for side, phase in (("r", 0.0), ("l", self.left_offset_rad)):

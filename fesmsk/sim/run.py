@@ -156,7 +156,7 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
             if decay is None:
                 decay = decays[span] = np.exp(-span / tauc)
             e, c = e * decay, (c + e * span / tauc) * decay
-        if not np.all(np.isfinite(x)):
+        if not math.isfinite(x.sum()) and not np.all(np.isfinite(x)):   # sum: fast path
             raise SolverError(f"simulation diverged at t = {t:.4f} s", "non-finite state")
         if bar is not None:
             bar.update(span)
