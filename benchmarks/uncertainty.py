@@ -5,7 +5,8 @@ Run: ``python benchmarks/uncertainty.py [--draws 200] [--workers 2]`` (from the 
 root). The subject: one virtual subject of ``fesmsk data synth`` (seed 3, σ = 0.3 N·m,
 coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
 
-    BENCHMARK uncertainty closed_loop draws= workers= wall_s= per_draw_s= nominal_s= ratio= cpu_s= load1=
+    BENCHMARK uncertainty closed_loop draws= workers= wall_s= per_draw_s= nominal_s= ratio=
+        cpu_s= load1=
         (the 10 s ``fesmsk simulate --params P --controller pi --cadence-rpm 20`` run on N
          draws; ratio = wall of the draws / N × the nominal run's wall, in the same run)
     BENCHMARK uncertainty pattern_replay draws= workers= wall_s= per_draw_s=

@@ -71,3 +71,20 @@ def test_rothe_zero_is_max_hip_flexion():
     phi = np.radians(np.arange(0.0, 360.0, 0.001))
     k = leg_kinematics(phi, th, leg, g.crank_length_m, g.seat_x_m, g.seat_y_m, g.trunk_rad)
     assert math.degrees(z) == pytest.approx(math.degrees(phi[np.argmax(k.hip_flexion)]), abs=2e-3)
+
+
+def test_scalar_window_path_equals_the_vectorised_one():
+    """in_window and WindowSchedule.active take a float path for scalars: the same booleans
+    as the numpy path (Python's % is numpy's mod), wrapping and negative angles included."""
+    rng = np.random.default_rng(0)
+    a, on, off = (rng.uniform(-8.0, 14.0, 3000) for _ in range(3))
+    vec = in_window(a, on, off)
+    assert [bool(in_window(float(x), float(y), float(z))) for x, y, z in zip(a, on, off)] \
+        == vec.tolist()
+    sched = WindowSchedule((StimulationWindow("quadriceps", 5.5, 2.0),
+                            StimulationWindow("hamstrings", 2.6, 5.6)), delay_s=0.2)
+    w = rng.uniform(-3.0, 6.0, 300)
+    both = sched.active(a[:300], w)
+    for k in range(300):
+        one = sched.active(float(a[k]), float(w[k]))
+        assert {c: bool(v) for c, v in one.items()} == {c: bool(v[k]) for c, v in both.items()}

@@ -227,3 +227,15 @@ def test_calcium_after_pulses_matches_the_pulse_sum():
         np.testing.assert_allclose(e[i], np.sum(R[: i + 1] * np.exp(-s / tauc)), rtol=1e-13)
         np.testing.assert_allclose(c[i], np.sum(R[: i + 1] * s / tauc * np.exp(-s / tauc)),
                                    rtol=1e-13, atol=1e-300)
+
+
+def test_batched_reference_trains_equal_one_at_a_time():
+    """train_peak_forces_N (one force_transition over many parameter sets, grouped by R0 and
+    τc) gives each set's train_peak_force_N bitwise."""
+    base = ding2007.COELHO2025
+    sets = [dataclasses.replace(base, tau1_s=t1, km=km, a_scale_N_per_s=a)
+            for t1, km, a in ((0.04, 0.2, 2000.0), (0.09, 0.5, 3500.0), (0.06, 0.1, 900.0))]
+    sets.append(dataclasses.replace(sets[0], r0=2.0, tauc_s=0.02))
+    got = ding2007.train_peak_forces_N(sets, 35.0, 500e-6)
+    assert got == [ding2007.train_peak_force_N.__wrapped__(p, 35.0, 500e-6) for p in sets]
+    assert len(set(got)) == 4

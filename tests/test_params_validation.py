@@ -187,3 +187,13 @@ def test_identified_subject_typed_view(identified):
     spec = SubjectSpec(identified=ident)           # and it travels in a spec
     from fesmsk.io.specs import decode_dataclass, encode
     assert decode_dataclass(SubjectSpec, json.loads(json.dumps(encode(spec))), "s") == spec
+
+
+def test_shipped_yaml_parsed_once_and_returned_as_a_copy():
+    """load_yaml caches a file under models/ (parsed once per process) and returns a copy:
+    a caller that edits its result does not change the next caller's."""
+    from fesmsk.params import load_yaml
+    a = load_yaml("controllers/ramos2017_cycling.yaml")
+    a["controllers"].clear()
+    b = load_yaml("controllers/ramos2017_cycling.yaml")
+    assert b["controllers"] and b == load_yaml("controllers/ramos2017_cycling.yaml")

@@ -358,3 +358,28 @@ def test_ding2003_fatigue_in_the_plant(plant, schedule):
     assert st[f"km_{m}"][-1] == pytest.approx(x[3], rel=2e-4)
     assert st[f"F_{m}"][-1] == pytest.approx(x[0], rel=2e-3, abs=1e-3 * np.max(st[f"F_{m}"]))
     assert x[1] < 0.97 and x[2] > d.tau1_s * 1.02           # it really fatigued
+
+
+def test_buffered_stepper_equals_the_mapaccum_call(plant):
+    """PlantStepper.advance (a FunctionBuffer on numpy arrays, the substep times computed
+    inside) gives the state of the plain mapaccum call on DMs bitwise; so does the buffered
+    pulse-input Function."""
+    import casadi as ca
+
+    from fesmsk.sim import PlantStepper
+    from fesmsk.sim.integrator import NumpyFunction
+    rng = np.random.default_rng(3)
+    st = PlantStepper(plant)
+    nm = len(plant.muscles)
+    for span in (2e-4, 1.3e-3, 5e-3):
+        x = np.array(plant.rest_state, float)
+        x[:2 + nm] += rng.uniform(0.0, 1.0, 2 + nm) * np.r_[6.0, 4.0, [60.0] * nm]
+        u, d = rng.uniform(0, 3000, plant.nu), rng.uniform(0, 1, plant.n_data)
+        n = max(1, math.ceil(span / st.max_step_s - 1e-9))
+        h = span / n
+        ref = np.array(st._chain(n)(x, u, d, ca.DM(np.arange(n) * h).T, h)[:, -1]).ravel()
+        np.testing.assert_array_equal(st.advance(x, u, d, span), ref)
+        p = rng.uniform(0, 0.9, plant.np_)
+        np.testing.assert_array_equal(NumpyFunction(plant.input)(x, p)[0],
+                                      np.array(plant.input(x, p)).ravel())
+    assert PlantStepper(plant)._substep is st._substep        # shared per plant

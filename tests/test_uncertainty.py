@@ -330,6 +330,32 @@ def test_a_draw_from_the_shared_template_is_its_own_compiled_plant(identified):
             np.testing.assert_array_equal(np.array(oa), np.array(ob))
 
 
+def test_chunked_draws_prime_the_reference_trains(identified):
+    """run_chunk computes the draws' (F_ref, A_ref) together (prime_references): the same
+    values as one draw at a time, bitwise; a chunk's results in the tasks' order."""
+    import dataclasses
+
+    from fesmsk.muscles.activation import ding2007 as d7
+    from fesmsk.plants.cycling import _REFERENCES, _a_max, _reference_of
+    from fesmsk.plants.identified import identified_muscles
+    from fesmsk.plants.spec import CyclingPlantSpec
+    from fesmsk.studies.uncertainty import draw_subjects, run_chunk
+    ident = IdentifiedSubject.from_file(identified[1])
+    draws = draw_subjects(ident, 3, 7)[0]
+    f, pw = CyclingPlantSpec.reference_frequency_hz, CyclingPlantSpec.reference_pulse_width_s
+    dings = [m.ding for s in draws for m in identified_muscles(s)]
+    for d in dings:
+        _REFERENCES.pop((d, f, pw), None)
+    assert run_chunk(lambda i, s: (i, s.source), [(i, s) for i, s in enumerate(draws)]) == \
+        [(i, s.source) for i, s in enumerate(draws)]
+    assert all((d, f, pw) in _REFERENCES for d in dings)
+    for d in dings[:2]:
+        flat = dataclasses.replace(d, a_scale_N_per_s=_a_max(d), a_theta_poly=(),
+                                   a_theta_range_rad=())
+        assert _reference_of(d, f, pw) == (d7.train_peak_force_N.__wrapped__(flat, f, pw),
+                                           float(d7.pulse_amplitude(pw, flat)))
+
+
 def test_rowing_uncertainty_cli_and_zero_covariance(identified, tmp_path):
     """``fesmsk simulate --ergometer rowing --params P --uncertainty 2``: the seat band, the
     draws table and summary.json -> uncertainty (stroke metrics with their intervals, P(target
