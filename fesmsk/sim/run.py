@@ -118,6 +118,8 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
         from tqdm import tqdm  # noqa: PLC0415
         bar = tqdm(total=T, unit="sim s", desc="simulate", leave=False,
                    bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]")
+    is_ctrl, is_pulse, is_out = is_ctrl.tolist(), is_pulse.tolist(), is_out.tolist()
+    last_j = grid.size - 1
     for j, t in enumerate(grid):
         if is_ctrl[j]:
             if observe is not None:
@@ -139,24 +141,25 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
                 A = np.where(fired, inp(x, rho)[0][:nm], A)
                 width_now = np.where(fired, widths, width_now)
             plog.append((t, x[i_q], w_meas, controller.intensity, np.where(fired, widths, 0.0)))
+        u_now, d_now = _inputs(A, controller, n_extra), np.concatenate([e, c])
         if is_out[j]:
             rec["t"].append(t)
             rec["x"].append(x.copy())
-            rec["u"].append(_inputs(A, controller, n_extra))
-            rec["d"].append(np.concatenate([e, c]))
+            rec["u"].append(u_now)
+            rec["d"].append(d_now)
             rec["pw"].append(width_now.copy())
             rec["i"].append(controller.intensity)
             rec["w"].append(w_meas)
-        if j == grid.size - 1:
+        if j == last_j:
             break
         span = grid[j + 1] - t
-        x = stepper.advance(x, _inputs(A, controller, n_extra), np.concatenate([e, c]), span)
+        x = stepper.advance(x, u_now, d_now, span)     # a new array: u_now, d_now not kept
         if nm:          # calcium_between_pulses, exp(-span/τc) computed once per span
             decay = decays.get(span)
             if decay is None:
                 decay = decays[span] = np.exp(-span / tauc)
             e, c = e * decay, (c + e * span / tauc) * decay
-        if not math.isfinite(x.sum()) and not np.all(np.isfinite(x)):   # sum: fast path
+        if not all(map(math.isfinite, x.tolist())):
             raise SolverError(f"simulation diverged at t = {t:.4f} s", "non-finite state")
         if bar is not None:
             bar.update(span)
