@@ -137,16 +137,18 @@ def _theta_substep(tpl, n_theta: int, codegen) -> ca.Function:
 
 
 class NumpyFunction:
-    """A CasADi Function of dense vector inputs and outputs called with minimal overhead:
-    through a ``FunctionBuffer`` bound to numpy arrays (``fn(*vectors)`` -> tuple of
-    copies). The same evaluation as ``fn(...)`` on DMs, without the conversions."""
+    """A CasADi Function called with numpy vectors with minimal overhead: through a
+    ``FunctionBuffer`` bound to numpy arrays (``fn(*vectors)`` -> tuple of copies, each
+    output flattened column-major). The same evaluation as ``fn(...)`` on DMs, without the
+    conversions; a Function with a sparse or matrix argument takes the plain call."""
 
     def __init__(self, fn: ca.Function):
-        for sp in [fn.sparsity_in(i) for i in range(fn.n_in())] + \
-                [fn.sparsity_out(i) for i in range(fn.n_out())]:
-            if not sp.is_dense() or (sp.size1() > 1 and sp.size2() > 1):
-                raise ValueError(f"{fn.name()}: dense vector arguments only")
         self.fn = fn
+        sps = [fn.sparsity_in(i) for i in range(fn.n_in())] + \
+            [fn.sparsity_out(i) for i in range(fn.n_out())]
+        self._buffered = all(sp.is_dense() and min(sp.size1(), sp.size2()) <= 1 for sp in sps)
+        if not self._buffered:
+            return
         self._in = [np.zeros(fn.nnz_in(i)) for i in range(fn.n_in())]
         self._out = [np.zeros(fn.nnz_out(i)) for i in range(fn.n_out())]
         self._buf, self._trigger = fn.buffer()
@@ -156,6 +158,10 @@ class NumpyFunction:
             self._buf.set_res(i, memoryview(a))
 
     def __call__(self, *args) -> tuple:
+        if not self._buffered:
+            out = self.fn(*args)
+            out = out if isinstance(out, (tuple, list)) else (out,)
+            return tuple(np.array(o).ravel(order="F") for o in out)
         for a, v in zip(self._in, args):
             a[:] = np.ravel(v)
         self._trigger()
