@@ -331,24 +331,28 @@ def test_a_draw_from_the_shared_template_is_its_own_compiled_plant(identified):
 
 
 def test_chunked_draws_prime_the_reference_trains(identified):
-    """run_chunk computes the draws' (F_ref, A_ref) together (prime_references): the same
-    values as one draw at a time, bitwise; a chunk's results in the tasks' order."""
+    """run_chunk computes the draws' (F_ref, A_ref) together (reference_table ->
+    prime_references): the same values as one draw at a time, bitwise; a chunk's results in
+    the tasks' order."""
     import dataclasses
 
     from fesmsk.muscles.activation import ding2007 as d7
     from fesmsk.plants.cycling import _REFERENCES, _a_max, _reference_of
     from fesmsk.plants.identified import identified_muscles
     from fesmsk.plants.spec import CyclingPlantSpec
-    from fesmsk.studies.uncertainty import draw_subjects, run_chunk
+    from fesmsk.studies.uncertainty import draw_subjects, reference_table, run_chunk
     ident = IdentifiedSubject.from_file(identified[1])
     draws = draw_subjects(ident, 3, 7)[0]
     f, pw = CyclingPlantSpec.reference_frequency_hz, CyclingPlantSpec.reference_pulse_width_s
     dings = [m.ding for s in draws for m in identified_muscles(s)]
     for d in dings:
         _REFERENCES.pop((d, f, pw), None)
-    assert run_chunk(lambda i, s: (i, s.source), [(i, s) for i, s in enumerate(draws)]) == \
-        [(i, s.source) for i, s in enumerate(draws)]
+    tasks = [(i, s) for i, s in enumerate(draws)]
+    assert run_chunk(lambda i, s: (i, s.source), tasks) == [(i, s.source) for i, s in tasks]
     assert all((d, f, pw) in _REFERENCES for d in dings)
+    keys, table = reference_table(tasks)          # per task its keys, all cached
+    assert [len(k) for k in keys] == [2, 2, 2] and set(table) == {(d, f, pw) for d in dings}
+    assert all(table[k] == _REFERENCES[k] for k in table)
     for d in dings[:2]:
         flat = dataclasses.replace(d, a_scale_N_per_s=_a_max(d), a_theta_poly=(),
                                    a_theta_range_rad=())

@@ -108,6 +108,11 @@ def prime_references(dings, frequency_hz: float, pulse_width_s: float) -> None:
         _REFERENCES[(d, f, pw)] = (f_ref, float(d7.pulse_amplitude(pw, flat)))
 
 
+def reference_entry(key):
+    """The cached (F_ref, A_ref) of ``key`` = (Ding parameters, frequency, width), or None."""
+    return _REFERENCES.get(key)
+
+
 #: the ``theta`` input of the ``*_theta`` functions (``ding_parameters``): per muscle, in the
 #: plant's order, τ1 (s), τ2 (s), K_m, then the a(θ) coefficients a_0 … a_D (N/s, knee flexion
 #: in rad); after the muscles, per muscle F_ref (N) and A_ref (N/s), the activation and

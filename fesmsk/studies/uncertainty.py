@@ -192,8 +192,9 @@ MAX_CHUNK = 16
 def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list:
     """[fn(*t) for t in tasks] on the pool or Dask, with a tqdm bar when ``progress``.
 
-    The draws go in chunks (:func:`run_chunk`, ~4 per worker, at most :data:`MAX_CHUNK`
-    draws): a chunk computes its subjects' reference trains together and pickles once."""
+    The draws go in chunks (:func:`run_chunk`: at most :data:`MAX_CHUNK` draws, at least 4
+    chunks per worker and a multiple of the workers): a chunk computes its subjects'
+    reference trains together, in the worker (:func:`reference_table`)."""
     from fesmsk.parallel import TaskRunner  # noqa: PLC0415
 
     bar = None
@@ -202,9 +203,10 @@ def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list
         bar = tqdm(total=len(tasks), desc=desc, unit="draw", leave=False)
     try:
         with TaskRunner(workers, scheduler) as runner:
-            n_chunks = min(len(tasks), max(4 * runner.n_parallel,
-                                           math.ceil(len(tasks) / MAX_CHUNK)))
-            chunks = [c.tolist() for c in np.array_split(np.arange(len(tasks)), n_chunks)
+            n_par = runner.n_parallel
+            per_worker = max(4, math.ceil(len(tasks) / (MAX_CHUNK * n_par)))
+            chunks = [c.tolist() for c in np.array_split(np.arange(len(tasks)),
+                                                         min(len(tasks), n_par * per_worker))
                       if c.size]
             sizes = sorted((len(c) for c in chunks), reverse=True)   # differ by 1 at most
             outs = runner.map(run_chunk, [(fn, [tasks[i] for i in c]) for c in chunks],
@@ -217,39 +219,56 @@ def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list
 
 
 def run_chunk(fn, tasks) -> list:
-    """[fn(*t) for t in tasks] (a pool task): first the (F_ref, A_ref) reference trains of
-    every identified subject among the tasks' arguments in one batched integration
-    (:func:`fesmsk.plants.cycling.prime_references`, equal bitwise to one at a time)."""
-    _prime_references(tasks)
+    """[fn(*t) for t in tasks] (a pool task), the reference trains of the tasks' subjects
+    first computed in one batched integration (:func:`reference_table`)."""
+    reference_table(tasks)
     return [fn(*t) for t in tasks]
 
 
-def _prime_references(tasks) -> None:
+def reference_table(tasks) -> tuple[list, dict]:
+    """([reference-cache keys of each task], {key: (F_ref, A_ref)}): the reference trains of
+    every identified subject among the tasks' arguments, at its plant spec's default train,
+    computed together into the plants' cache (:func:`fesmsk.plants.cycling.prime_references`:
+    one batched integration, equal bitwise to one at a time; ~0.1 s per muscle group one at
+    a time, ~0.2 s for a chunk of 16 draws)."""
     from fesmsk.errors import FesmskError  # noqa: PLC0415
-    from fesmsk.plants.cycling import prime_references  # noqa: PLC0415
+    from fesmsk.plants.cycling import prime_references, reference_entry  # noqa: PLC0415
     from fesmsk.plants.identified import identified_muscles  # noqa: PLC0415
     from fesmsk.plants.rowing_spec import RowingPlantSpec  # noqa: PLC0415
     from fesmsk.plants.spec import CyclingPlantSpec  # noqa: PLC0415
     from fesmsk.studies.specs import IdentifiedSubject  # noqa: PLC0415
 
-    dings = {}
+    keys, by_train = [], {}
     for t in tasks:
+        mine = []
         for a in t:
             ident = a if isinstance(a, IdentifiedSubject) else getattr(
                 getattr(a, "subject", None), "identified", None)
-            if isinstance(ident, IdentifiedSubject):
-                kind = RowingPlantSpec if type(a).__name__.startswith("Rowing") else \
-                    CyclingPlantSpec
-                try:
-                    ms = identified_muscles(ident)
-                except FesmskError:           # the draw's own run reports it
-                    continue
-                dings.setdefault(kind, []).extend(m.ding for m in ms)
-    for kind, ds in dings.items():            # the plant spec's default reference train
+            if not isinstance(ident, IdentifiedSubject):
+                continue
+            kind = RowingPlantSpec if type(a).__name__.startswith("Rowing") else \
+                CyclingPlantSpec
+            train = (float(kind.reference_frequency_hz), float(kind.reference_pulse_width_s))
+            try:
+                ms = identified_muscles(ident)
+            except FesmskError:               # the draw's own run reports it
+                continue
+            by_train.setdefault(train, []).extend(m.ding for m in ms)
+            mine.extend((m.ding, *train) for m in ms)
+        keys.append(list(dict.fromkeys(mine)))
+    for (f, pw), ds in by_train.items():
         try:
-            prime_references(ds, kind.reference_frequency_hz, kind.reference_pulse_width_s)
+            prime_references(ds, f, pw)
         except FesmskError:                   # a draw's width below p_d0: one at a time
             pass
+    table = {}
+    for ks in keys:
+        for k in ks:
+            v = reference_entry(k)
+            if v is not None:
+                table[k] = v
+    keys = [[k for k in ks if k in table] for ks in keys]
+    return keys, table
 
 
 def summarise(outs: list, report: dict) -> dict:

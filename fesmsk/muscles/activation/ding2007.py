@@ -167,17 +167,20 @@ def force_transition(e0, c0, s_eval, tau1, tau2, km, tauc, n_substeps: int = 48)
     s_eval = np.asarray(s_eval, float)
     if s_eval.ndim != 1 or np.any(np.diff(s_eval) < 0) or (s_eval.size and s_eval[0] < 0):
         raise InputError("s_eval", s_eval, "must be increasing times >= 0 s")
-    e0, c0, tau1, tau2, km = np.broadcast_arrays(*(np.asarray(v, float)
-                                                  for v in (e0, c0, tau1, tau2, km)))
+    e0, c0, tau1, tau2, km = (np.asarray(v, float) for v in (e0, c0, tau1, tau2, km))
+    shape = np.broadcast_shapes(e0.shape, c0.shape, tau1.shape, tau2.shape, km.shape)
+    # the calcium on e0, c0's own shape (it does not depend on τ1, τ2, K_m: parameter sets
+    # batched against one pulse train share it), broadcast in g: the same values
+    e0, c0 = np.broadcast_arrays(e0, c0)
 
     def rhs(s, y):
         c = calcium_between_pulses(e0, c0, s, tauc)[1]
-        g = c / (km + c)
+        g = np.broadcast_to(c / (km + c), shape)
         inv_tau = 1.0 / (tau1 + tau2 * g)
         return np.stack([-y[0] * inv_tau, g - y[1] * inv_tau])
 
-    y = np.stack([np.ones_like(e0), np.zeros_like(e0)])
-    out = np.empty((2,) + e0.shape + (s_eval.size,))
+    y = np.stack([np.ones(shape), np.zeros(shape)])
+    out = np.empty((2,) + shape + (s_eval.size,))
     s_prev = 0.0
     for j, s in enumerate(s_eval):
         if s > s_prev:
