@@ -153,7 +153,7 @@ def simulate(plant, controller, options: SimulationOptions, progress: bool = Fal
         if j == last_j:
             break
         span = grid[j + 1] - t
-        x = stepper.advance(x, u_now, d_now, span)     # a new array: u_now, d_now not kept
+        x = stepper.advance(x, u_now, d_now, span)     # copies u_now, d_now: kept as recorded
         if nm:          # calcium_between_pulses, exp(-span/τc) computed once per span
             decay = decays.get(span)
             if decay is None:
