@@ -11,7 +11,7 @@ That call goes through a CasADi ``FunctionBuffer`` bound to numpy arrays the ste
 ~1 µs of call overhead instead of the ~60–150 µs of a Python ``Function`` call that converts
 its arguments to ``DM`` and its result back, which was most of a short interval's cost (an
 uncertainty draw's 2300 intervals of ≤ 10 substeps). The arithmetic is the same ``mapaccum``
-of the same substep: the states are equal bitwise (``tests/test_simulation.py``).
+of the same substep: the states are equal bitwise (``tests/test_sim.py``).
 """
 
 from __future__ import annotations
