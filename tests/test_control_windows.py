@@ -88,3 +88,12 @@ def test_scalar_window_path_equals_the_vectorised_one():
     for k in range(300):
         one = sched.active(float(a[k]), float(w[k]))
         assert {c: bool(v) for c, v in one.items()} == {c: bool(v[k]) for c, v in both.items()}
+
+
+def test_scalar_stimulator_width_equals_the_vectorised_one():
+    """Stimulator.width_s takes a float path for a scalar intensity: the same widths as the
+    array path (clipping at 0 and 1 included)."""
+    from fesmsk.control.stimulator import Stimulator
+    s = Stimulator()
+    u = np.linspace(-0.5, 1.5, 401)
+    assert [float(s.width_s(float(v))) for v in u] == s.width_s(u).tolist()

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 from fesmsk.control.base import CadenceLaw, LawOutput, Measurement
 from fesmsk.control.windows import SIDES, WindowSchedule
@@ -50,7 +51,7 @@ class FiniteStateLayer:
                 raise InputError("braking_channels", sorted(bad),
                                  f"subset of the windowed channels {self.schedule.channels}")
 
-    @property
+    @cached_property
     def channels(self) -> tuple:
         """'<channel>_<side>' of every windowed channel."""
         return tuple(f"{c}_{s}" for s in SIDES for c in self.schedule.channels)

@@ -49,7 +49,12 @@ class Stimulator:
         check_range("stimulator.current_mA", self.current_mA, 0.0, 200.0, "mA")
 
     def width_s(self, intensity) -> np.ndarray:
-        """Pulse width (s) of intensity u (clipped to [0, 1]), vectorised."""
+        """Pulse width (s) of intensity u (clipped to [0, 1]), vectorised (a scalar by a float
+        path: the same arithmetic)."""
+        if np.ndim(intensity) == 0:
+            u = min(max(float(intensity), 0.0), 1.0)
+            return np.float64(min(100.0 * u * self.us_per_percent, self.max_pulse_width_us)
+                              * 1e-6)
         u = np.clip(np.asarray(intensity, float), 0.0, 1.0)
         return np.minimum(100.0 * u * self.us_per_percent, self.max_pulse_width_us) * 1e-6
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -100,7 +101,7 @@ class WindowSchedule:
         if len(set(names)) != len(names):
             raise InputError("WindowSchedule.windows", names, "channel names must be unique")
 
-    @property
+    @cached_property
     def channels(self) -> tuple:
         return tuple(w.channel for w in self.windows)
 
