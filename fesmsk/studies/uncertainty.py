@@ -213,8 +213,16 @@ def _run_draws(task, run, n, seed, workers, scheduler, progress) -> tuple[list, 
                       "uncertainty draws"), report
 
 
+#: draws per pool task at most (a chunk's subjects share one batched reference train)
+MAX_CHUNK = 16
+
+
 def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list:
-    """[fn(*t) for t in tasks] on the pool or Dask, with a tqdm bar when ``progress``."""
+    """[fn(*t) for t in tasks] on the pool or Dask, with a tqdm bar when ``progress``.
+
+    The draws go in chunks (:func:`run_chunk`: at most :data:`MAX_CHUNK` draws, at least 4
+    chunks per worker and a multiple of the workers): a chunk computes its subjects'
+    reference trains together, in the worker (:func:`reference_table`)."""
     from fesmsk.parallel import TaskRunner  # noqa: PLC0415
 
     bar = None
@@ -223,11 +231,72 @@ def _map_draws(fn, tasks, workers, scheduler, progress: bool, desc: str) -> list
         bar = tqdm(total=len(tasks), desc=desc, unit="draw", leave=False)
     try:
         with TaskRunner(workers, scheduler) as runner:
-            return runner.map(fn, tasks,
-                              on_done=(lambda: bar.update(1)) if bar is not None else None)
+            n_par = runner.n_parallel
+            per_worker = max(4, math.ceil(len(tasks) / (MAX_CHUNK * n_par)))
+            chunks = [c.tolist() for c in np.array_split(np.arange(len(tasks)),
+                                                         min(len(tasks), n_par * per_worker))
+                      if c.size]
+            sizes = sorted((len(c) for c in chunks), reverse=True)   # differ by 1 at most
+            outs = runner.map(run_chunk, [(fn, [tasks[i] for i in c]) for c in chunks],
+                              on_done=(lambda: bar.update(sizes.pop()))
+                              if bar is not None else None)
     finally:
         if bar is not None:
             bar.close()
+    return [o for chunk in outs for o in chunk]
+
+
+def run_chunk(fn, tasks) -> list:
+    """[fn(*t) for t in tasks] (a pool task), the reference trains of the tasks' subjects
+    first computed in one batched integration (:func:`reference_table`)."""
+    reference_table(tasks)
+    return [fn(*t) for t in tasks]
+
+
+def reference_table(tasks) -> tuple[list, dict]:
+    """([reference-cache keys of each task], {key: (F_ref, A_ref)}): the reference trains of
+    every identified subject among the tasks' arguments, at its plant spec's default train,
+    computed together into the plants' cache (:func:`fesmsk.plants.cycling.prime_references`:
+    one batched integration, equal bitwise to one at a time; ~0.1 s per muscle group one at
+    a time, ~0.2 s for a chunk of 16 draws)."""
+    from fesmsk.errors import FesmskError  # noqa: PLC0415
+    from fesmsk.plants.cycling import prime_references, reference_entry  # noqa: PLC0415
+    from fesmsk.plants.identified import identified_muscles  # noqa: PLC0415
+    from fesmsk.plants.rowing_spec import RowingPlantSpec  # noqa: PLC0415
+    from fesmsk.plants.spec import CyclingPlantSpec  # noqa: PLC0415
+    from fesmsk.studies.specs import IdentifiedSubject  # noqa: PLC0415
+
+    keys, by_train = [], {}
+    for t in tasks:
+        mine = []
+        for a in t:
+            ident = a if isinstance(a, IdentifiedSubject) else getattr(
+                getattr(a, "subject", None), "identified", None)
+            if not isinstance(ident, IdentifiedSubject):
+                continue
+            kind = RowingPlantSpec if type(a).__name__.startswith("Rowing") else \
+                CyclingPlantSpec
+            train = (float(kind.reference_frequency_hz), float(kind.reference_pulse_width_s))
+            try:
+                ms = identified_muscles(ident)
+            except FesmskError:               # the draw's own run reports it
+                continue
+            by_train.setdefault(train, []).extend(m.ding for m in ms)
+            mine.extend((m.ding, *train) for m in ms)
+        keys.append(list(dict.fromkeys(mine)))
+    for (f, pw), ds in by_train.items():
+        try:
+            prime_references(ds, f, pw)
+        except FesmskError:                   # a draw's width below p_d0: one at a time
+            pass
+    table = {}
+    for ks in keys:
+        for k in ks:
+            v = reference_entry(k)
+            if v is not None:
+                table[k] = v
+    keys = [[k for k in ks if k in table] for ks in keys]
+    return keys, table
 
 
 def summarise(outs: list, report: dict) -> dict:
