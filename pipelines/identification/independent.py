@@ -49,6 +49,7 @@ def main(argv=None) -> int:
         rows = run_batch([root / "data"], root / "out", workers=args.workers, progress=False,
                          plot=False)
         cover = {k: 0 for k in KEYS}
+        cover_gn = {k: [0, 0] for k in KEYS}     # (hits, n) with the Gauss-Newton se
         fixed = {k: 0 for k in KEYS}
         errs = {k: [] for k in KEYS}
         a_err, n = [], 0
@@ -67,6 +68,15 @@ def main(argv=None) -> int:
                     continue
                 lo, hi = est[k]["ci95"]
                 cover[k] += lo <= tr[k] <= hi
+                se_gn = est[k].get("se_gauss_newton")
+                if se_gn is not None and np.isfinite(se_gn) and est[k].get("se"):
+                    # the interval with the Gauss-Newton standard error (for ω1, ω2 the
+                    # isokinetic fit's own, conditional on its fixed inputs); many samples:
+                    # the normal quantile
+                    half = 1.959964 * se_gn
+                    c = est[k]["estimate"]
+                    cover_gn[k][0] += c - half <= tr[k] <= c + half
+                    cover_gn[k][1] += 1
                 d = est[k]["estimate"] - tr[k]
                 errs[k].append(d / tr[k] if tr[k] else d)   # absolute when the truth is 0
             th = np.radians(np.linspace(70.0, 120.0, 41))
@@ -75,19 +85,23 @@ def main(argv=None) -> int:
     print(f"{n} of {len(rows)} subjects identified "
           f"(delay {args.delay_s * 1e3:g} ms, drift {args.drift * 100:g} %, spikes "
           f"{args.spikes * 100:g} %)")
-    print("| parameter | truth in 95 % CI | mean error | largest error |")
-    print("| --- | --- | --- | --- |")
+    print("| parameter | truth in 95 % CI | with the Gauss-Newton se (ω: conditional) | "
+          "mean error | largest error |")
+    print("| --- | --- | --- | --- | --- |")
     for k in KEYS:
         v = np.array(errs[k])
         if fixed[k]:
             print(f"| {k} | not identified (fixed) in {fixed[k]}/{n} | | |")
         if not v.size:
             continue
+        h, m = cover_gn[k]
+        gn = f"{h}/{m}" if m else "—"
         if truths["G000"][k]:
             v = 100 * v
-            print(f"| {k} | {cover[k]}/{v.size} | {v.mean():+.2f} % | {np.abs(v).max():.2f} % |")
+            print(f"| {k} | {cover[k]}/{v.size} | {gn} | {v.mean():+.2f} % | "
+                  f"{np.abs(v).max():.2f} % |")
         else:
-            print(f"| {k} (truth 0) | {cover[k]}/{v.size} | {v.mean():+.3g} | "
+            print(f"| {k} (truth 0) | {cover[k]}/{v.size} | {gn} | {v.mean():+.3g} | "
                   f"{np.abs(v).max():.3g} |")
     if a_err:
         print(f"a(theta) largest relative error over 70-120 deg: {100 * max(a_err):.2f} %")
