@@ -194,6 +194,51 @@ def test_scenario_ocp_with_one_scenario_is_the_nominal_ocp(identified):
     assert lm.objective == pytest.approx(ref.objective, rel=1e-4)
 
 
+def test_scenario_ocp_structured_derivatives_equal_casadis_of_the_merged_graph(identified):
+    """Two drawn scenarios (θ in the interval data, one set of interval Functions mapped over
+    both, the shared controls' entries summed): the assembled gradient, constraint Jacobian
+    and Hessian of the Lagrangian equal CasADi's own derivatives of the assembled expressions
+    (independent: CasADi's AD of f and g, not our scatter), at a perturbed point with random
+    multipliers."""
+    import casadi as ca
+
+    from fesmsk.ocp.predictive import DirectCollocation
+    from fesmsk.ocp.predictive.cycling import build_problem
+    from fesmsk.ocp.predictive.scenario import solve_scenarios
+    from fesmsk.plants import SHARED_DING_TEMPLATES
+    from fesmsk.studies.cycling_run import build_cycle_plant
+    from fesmsk.studies.specs import CycleSpec, PredictiveStudy, SubjectSpec
+    from fesmsk.studies.uncertainty import draw_subjects
+
+    ident = IdentifiedSubject.from_file(identified[1])
+    subs, _ = draw_subjects(ident, 2, 5)
+    token = SHARED_DING_TEMPLATES.set(True)
+    try:
+        fs = [build_problem(build_cycle_plant(SubjectSpec(identified=s), CycleSpec(),
+                                              PredictiveStudy.__dataclass_fields__["muscles"]
+                                              .default_factory())[0], 4, cadence_rad_s=2.0)
+              for s in subs]
+    finally:
+        SHARED_DING_TEMPLATES.reset(token)
+    nlp = solve_scenarios(fs, DirectCollocation(), (1.9, 2.1), codegen="off",
+                          _return_nlp=True)
+    w, J, g, o = nlp["x"], nlp["f"], nlp["g"], nlp["options"]
+    rng = np.random.default_rng(0)
+    x = nlp["x0"] * (1 + 0.01 * rng.standard_normal(nlp["x0"].size))
+    lam, sig, pp = rng.standard_normal(g.shape[0]), 0.7, ca.DM.zeros(0, 1)
+
+    def ref(e):
+        return np.array(ca.Function("ref", [w], [e])(x))
+
+    np.testing.assert_allclose(np.array(o["grad_f"](x, pp)[1]).ravel(),
+                               ref(ca.gradient(J, w)).ravel(), atol=1e-10)
+    np.testing.assert_allclose(np.array(ca.densify(o["jac_g"](x, pp)[1])),
+                               ref(ca.densify(ca.jacobian(g, w))), atol=1e-10)
+    H = ca.triu(ca.hessian(sig * J + ca.dot(ca.DM(lam), g), w)[0])
+    np.testing.assert_allclose(np.array(ca.densify(o["hess_lag"](x, pp, sig, lam))),
+                               ref(ca.densify(H)), rtol=1e-9, atol=1e-9)
+
+
 def test_robust_pattern_meets_its_scenarios(identified, tmp_path):
     """``fesmsk optimise --params P --robust 3 --uncertainty 3``: the robust block states the
     price of robustness (effort against the nominal's, same measure) and P(target met) of

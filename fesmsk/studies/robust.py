@@ -3,13 +3,14 @@
 ``fesmsk optimise --params P --robust K`` (``PredictiveStudy.robust_draws``): the nominal
 OCP is solved first (:mod:`fesmsk.studies.predictive`); then K subjects are drawn from the
 identification's covariance (:func:`fesmsk.studies.uncertainty.draw_subjects`, seed
-``uncertainty_seed``), each compiled into its plant and formulated as the nominal problem
-(same grid, goals and bounds, the nominal optimum as guess), and one pattern is optimised for
-all of them (:func:`fesmsk.ocp.predictive.scenario.solve_scenarios`): the mean of their costs,
-with every scenario's mean cadence held within ±``ROBUST_TOLERANCE_REL`` of the target (the
-scenarios' transcriptions on the VM: their compiled structured derivatives would not be used,
-and compiling one per drawn plant cost ~40 s each) — a
-margin inside the ±5 % of "target met", so that fresh draws meet it too.
+``uncertainty_seed``), each built from the subject's one compiled template
+(:func:`fesmsk.plants.cycling.plant_at`) and formulated as the nominal problem (same grid,
+goals and bounds, the nominal optimum as guess), and one pattern is optimised for all of them
+(:func:`fesmsk.ocp.predictive.scenario.solve_scenarios`: one set of compiled interval
+Functions with θ as data, mapped over the K scenarios; exact Hessian; the nominal optimum's
+primal and dual values as the start): the mean of their costs, with every scenario's mean
+cadence over the horizon held within ±``ROBUST_TOLERANCE_REL`` of the target — a margin
+inside the ±5 % of "target met", so that fresh draws meet it too.
 
 Reported (``summary.json`` → ``robust``): the price of robustness — the effort of the robust
 pattern against the nominal optimum's (mean squared normalised width, Coelho 2025 eq. 7's
@@ -21,6 +22,7 @@ seed + :data:`ROBUST_SEED_OFFSET`): P(target met) nominal and robust.
 from __future__ import annotations
 
 import dataclasses
+import time
 
 import numpy as np
 
@@ -47,6 +49,8 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     ``nominal`` the solved PredictiveStudyResult. Returns {'pattern': (times, widths, x0),
     'summary': the ``robust`` block}."""
     from fesmsk.ocp.predictive import DirectCollocation, MultipleShooting  # noqa: PLC0415
+    from fesmsk.plants import SHARED_DING_TEMPLATES  # noqa: PLC0415
+    from fesmsk.studies.predictive import DIRECT_MAX_S  # noqa: PLC0415
     from fesmsk.ocp.predictive.cycling import build_problem  # noqa: PLC0415
     from fesmsk.ocp.predictive.scenario import solve_scenarios  # noqa: PLC0415
     from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
@@ -57,34 +61,47 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     if study.periodic is not None:
         raise InputError("robust_draws", k, "not with a periodic problem (a rolling start only)")
     f0, sol0 = nominal.result.formulation, nominal.result.solution
+    if nominal.result.mode != "direct":
+        raise InputError("robust_draws", k, "needs a nominal problem solved in one NLP "
+                         f"(duration ≤ {DIRECT_MAX_S:g} s, mode direct or auto)")
     N = f0.n_intervals
+    t0 = time.perf_counter()
     subjects, report = draw_subjects(study.subject.identified, k, seed)
     fs = []
-    for s in subjects:
-        plant, _ = build_cycle_plant(dataclasses.replace(study.subject, identified=s),
-                                     study.ergometer, study.muscles)
-        m = f0.meta
-        fs.append(build_problem(plant, N, cadence_rad_s=m["cadence_rad_s"],
-                                power_W=m["power_W"], frequency_hz=m["frequency_hz"],
-                                power_weight=m["power_weight"], power_mode=m["power_mode"],
-                                initial_cadence_rad_s=m["initial_cadence_rad_s"],
-                                pulse_width_bounds_us=m["pulse_width_bounds_us"],
-                                guess=(sol0.X, sol0.U)))
+    token = SHARED_DING_TEMPLATES.set(True)        # every draw from the subject's template
+    try:
+        for s in subjects:
+            plant, _ = build_cycle_plant(dataclasses.replace(study.subject, identified=s),
+                                         study.ergometer, study.muscles)
+            m = f0.meta
+            fs.append(build_problem(plant, N, cadence_rad_s=m["cadence_rad_s"],
+                                    power_W=m["power_W"], frequency_hz=m["frequency_hz"],
+                                    power_weight=m["power_weight"],
+                                    power_mode=m["power_mode"], weights=m["weights"],
+                                    initial_cadence_rad_s=m["initial_cadence_rad_s"],
+                                    pulse_width_bounds_us=m["pulse_width_bounds_us"],
+                                    guess=(sol0.X, sol0.U)))
+    finally:
+        SHARED_DING_TEMPLATES.reset(token)
+    plants_s = time.perf_counter() - t0
     method = DirectCollocation() if study.method == "collocation" else MultipleShooting()
     c = study.cadence_rad_s
-    rs = solve_scenarios(fs, method, (c * (1 - ROBUST_TOLERANCE_REL),
-                                      c * (1 + ROBUST_TOLERANCE_REL)),
-                         max_iter=study.max_iter, codegen="off", warm_controls=sol0.U,
-                         hessian="limited-memory")
+    bounds_c = (c * (1 - ROBUST_TOLERANCE_REL), c * (1 + ROBUST_TOLERANCE_REL))
+    rs = solve_scenarios(fs, method, bounds_c, max_iter=study.max_iter,
+                         codegen=study.codegen, warm_start=sol0, hessian="exact",
+                         warm_input_scale=nominal.plant.input_scale)
     times, w_nom, x0 = pattern_of(nominal)
     w_rob = nominal.plant.widths_of_controls(rs.U)
     bounds = f0.meta["pulse_width_bounds_us"]
     e_nom, e_rob = effort_of(w_nom, bounds), effort_of(w_rob, bounds)
     x0r = (x0[0], float(rs.X[0][0, nominal.plant.state_index("crank_dot")]))
     summary = {**report, "scenarios": k, "status": rs.status, "iterations": rs.iterations,
-               "wall_time_s": rs.wall_time_s, "build_time_s": rs.build_time_s,
-               "scenario_mean_cadence_bounds_rad_s": [c * (1 - ROBUST_TOLERANCE_REL),
-                                                      c * (1 + ROBUST_TOLERANCE_REL)],
+               "plants_s": plants_s, "build_time_s": rs.build_time_s,
+               "solve_time_s": rs.wall_time_s - rs.build_time_s,
+               "wall_time_s": plants_s + rs.wall_time_s, "codegen": rs.codegen,
+               "scenario_mean_cadence_bounds_rad_s": list(bounds_c),
+               "scenario_mean_cadence_rad_s": [min(rs.mean_cadence_rad_s),
+                                               max(rs.mean_cadence_rad_s)],
                "effort_nominal": e_nom, "effort_robust": e_rob,
                "price_of_robustness_rel": (e_rob / e_nom - 1.0) if e_nom > 0 else None}
     return {"pattern": (times, w_rob, x0r), "summary": summary, "controls": rs.U}

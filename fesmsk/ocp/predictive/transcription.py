@@ -110,8 +110,11 @@ def _sym_local(f, lay, nz, S, sym=ca.SX.sym):
     xk, pk, x1 = xs * ca.DM(f.x_scale), ps * ca.DM(f.u_scale), x1s * ca.DM(f.x_scale)
     us = ca.DM(p.input_scale)
     u = zs[:p.nu] * us
-    r_u = zs[:p.nu] - p.input(xk, pk) / us
     d = dl[:p.n_data]
+    # a plant whose input reads the interval's data (the scenario OCP's θ in the data,
+    # fesmsk.ocp.predictive.scenario) provides input_with_data
+    with_data = getattr(p, "input_with_data", None)
+    r_u = zs[:p.nu] - (p.input(xk, pk) if with_data is None else with_data(xk, pk, d)) / us
     phi = ca.reshape(dl[p.n_data:p.n_data + lay.ne * S], lay.ne, S)
     psi = ca.reshape(dl[p.n_data + lay.ne * S:], lay.ne, S)
     v = ca.vertcat(xs, ps, zs, x1s)
