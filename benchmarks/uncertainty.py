@@ -14,6 +14,12 @@ coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
         (the same pattern's delta-method band, fesmsk.studies.linearised, against the
          sampled draws' standard deviations; goal: ≤ 2 s)
 
+    BENCHMARK uncertainty robust scenarios=20 duration_s=3 plants_s= warm_start_s= build_s=
+        solve_s= wall_s= iterations= status= target_60s=
+        (``fesmsk optimise --params P --duration-s 3 --robust 20``: the default 3 s Coelho 2025
+         problem, rolling start at 4.4 rad/s; the scenario OCP after the nominal solve, which
+         is not timed; goal: ≤ 60 s)
+
 Issue 20's goal for the first: 200 draws ≤ 60 s on 2 workers. Every draw compiles its own
 plant (the Ding parameters are constants of the compiled Functions): that, not the
 integration, is most of a draw's cost (printed: ``compile_s``).
@@ -34,6 +40,9 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--skip-closed-loop", action="store_true",
                     help="only the pattern cases (the closed-loop draws take minutes)")
+    ap.add_argument("--robust-only", action="store_true",
+                    help="only the robust case (--robust 20 on the 3 s problem)")
+    ap.add_argument("--scenarios", type=int, default=20)
     a = ap.parse_args(argv)
     from fesmsk.cli import main as cli
     from fesmsk.sim import simulate
@@ -52,10 +61,38 @@ def main(argv=None) -> int:
     run = CyclingRun(subject=SubjectSpec(identified=ident),
                      reference=ReferenceSpec(profile="constant", cadence_rpm=20.0),
                      controller=ControllerSpec(law="pi"), duration_s=10.0)
-    if not a.skip_closed_loop:
-        closed_loop(run, a, build_cycle_plant, simulate)
-    _pattern_cases(ident, a)
+    if not a.robust_only:
+        if not a.skip_closed_loop:
+            closed_loop(run, a, build_cycle_plant, simulate)
+        _pattern_cases(ident, a)
+    robust_case(ident, a)
     return 0
+
+
+def robust_case(ident, a) -> None:
+    """``--robust K`` on the default 3 s problem: the scenario OCP's build and solve."""
+    from fesmsk.errors import SolverError
+    from fesmsk.studies.predictive import run_predictive_study
+    from fesmsk.studies.robust import ROBUST_SEED_OFFSET, robust_pattern
+    from fesmsk.studies.specs import PredictiveStudy, SubjectSpec
+    study = PredictiveStudy(subject=SubjectSpec(identified=ident), duration_s=3.0)
+    nominal = run_predictive_study(study)
+    t0 = time.perf_counter()
+    try:
+        r = robust_pattern(study, nominal, a.scenarios, ROBUST_SEED_OFFSET)["summary"]
+    except SolverError as exc:
+        wall = time.perf_counter() - t0
+        print(f"BENCHMARK uncertainty robust scenarios={a.scenarios} duration_s=3 "
+              f"wall_s={wall:.1f} status={exc.status} target_60s=missed", flush=True)
+        return
+    wall = time.perf_counter() - t0
+    print(f"BENCHMARK uncertainty robust scenarios={a.scenarios} duration_s=3 "
+          f"plants_s={r['plants_s']:.1f} warm_start_s={r['warm_start_s']:.1f} "
+          f"build_s={r['build_time_s']:.1f} solve_s={r['solve_time_s']:.1f} "
+          f"wall_s={wall:.1f} iterations={r['iterations']} status={r['status']} "
+          f"codegen={r['codegen'].split()[0]} "
+          f"price_of_robustness_rel={r['price_of_robustness_rel']:+.4f} "
+          f"target_60s={'met' if wall <= 60 else 'missed'}", flush=True)
 
 
 def closed_loop(run, a, build_cycle_plant, simulate) -> None:

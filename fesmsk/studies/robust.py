@@ -7,8 +7,9 @@ identification's covariance (:func:`fesmsk.studies.uncertainty.draw_subjects`, s
 (:func:`fesmsk.plants.cycling.plant_at`) and formulated as the nominal problem (same grid,
 goals and bounds, the nominal optimum as guess), and one pattern is optimised for all of them
 (:func:`fesmsk.ocp.predictive.scenario.solve_scenarios`: one set of compiled interval
-Functions with θ as data, mapped over the K scenarios; exact Hessian; the nominal optimum's
-primal and dual values as the start): the mean of their costs, with every scenario's mean
+Functions with θ as data, mapped over the K scenarios; multiple shooting whatever the
+nominal's method; exact Hessian; the nominal optimum's primal and dual values — by shooting
+— as the start): the mean of their costs, with every scenario's mean
 cadence over the horizon held within ±``ROBUST_TOLERANCE_REL`` of the target — a margin
 inside the ±5 % of "target met", so that fresh draws meet it too.
 
@@ -48,7 +49,7 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     """The robust pattern of ``study`` over ``k`` drawn subjects (module docstring), with
     ``nominal`` the solved PredictiveStudyResult. Returns {'pattern': (times, widths, x0),
     'summary': the ``robust`` block}."""
-    from fesmsk.ocp.predictive import DirectCollocation, MultipleShooting  # noqa: PLC0415
+    from fesmsk.ocp.predictive import MultipleShooting  # noqa: PLC0415
     from fesmsk.plants import SHARED_DING_TEMPLATES  # noqa: PLC0415
     from fesmsk.studies.predictive import DIRECT_MAX_S  # noqa: PLC0415
     from fesmsk.ocp.predictive.cycling import build_problem  # noqa: PLC0415
@@ -84,11 +85,21 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     finally:
         SHARED_DING_TEMPLATES.reset(token)
     plants_s = time.perf_counter() - t0
-    method = DirectCollocation() if study.method == "collocation" else MultipleShooting()
+    # the scenarios by multiple shooting whatever the nominal's method: K·N collocation
+    # states make the KKT system the bottleneck (K = 20 on the 3 s problem: MUMPS
+    # reallocates and stalls, SPRAL ~11 s per iteration; docs/uncertainty.md); a collocation
+    # nominal is re-solved by shooting from its optimum for the scenarios' primal-dual start
+    method = MultipleShooting()
+    warm, tw = sol0, time.perf_counter()
+    if study.method != "shooting":
+        from fesmsk.ocp.predictive import solve, with_guess  # noqa: PLC0415
+        warm = solve(with_guess(f0, sol0.X, sol0.U), method, max_iter=study.max_iter,
+                     codegen=study.codegen)
+    warm_s = time.perf_counter() - tw
     c = study.cadence_rad_s
     bounds_c = (c * (1 - ROBUST_TOLERANCE_REL), c * (1 + ROBUST_TOLERANCE_REL))
     rs = solve_scenarios(fs, method, bounds_c, max_iter=study.max_iter,
-                         codegen=study.codegen, warm_start=sol0, hessian="exact",
+                         codegen=study.codegen, warm_start=warm, hessian="exact",
                          warm_input_scale=nominal.plant.input_scale)
     times, w_nom, x0 = pattern_of(nominal)
     w_rob = nominal.plant.widths_of_controls(rs.U)
@@ -96,7 +107,8 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     e_nom, e_rob = effort_of(w_nom, bounds), effort_of(w_rob, bounds)
     x0r = (x0[0], float(rs.X[0][0, nominal.plant.state_index("crank_dot")]))
     summary = {**report, "scenarios": k, "status": rs.status, "iterations": rs.iterations,
-               "plants_s": plants_s, "build_time_s": rs.build_time_s,
+               "scenario_method": method.label(), "plants_s": plants_s,
+               "warm_start_s": warm_s, "build_time_s": rs.build_time_s,
                "solve_time_s": rs.wall_time_s - rs.build_time_s,
                "wall_time_s": plants_s + rs.wall_time_s, "codegen": rs.codegen,
                "scenario_mean_cadence_bounds_rad_s": list(bounds_c),

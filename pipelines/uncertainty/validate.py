@@ -22,6 +22,12 @@ transcription, and its a(θ) is a cosine, outside the fitted polynomial family):
 
 Prints one row per subject and the fraction inside (issue 20's goal: ≥ 90 %), plus the
 nominal pattern's target rate on the truth.
+
+``--robust K``: also the robust pattern of each subject (``fesmsk optimise --robust K``,
+:mod:`fesmsk.studies.robust`) replayed on the true subject; prints the rate at which it
+meets the target on the truth (issue 20's goal: ≥ 95 %) beside the nominal pattern's, and
+each pattern's P(target met) over the draws when ``--draws`` > 0. ``--method``: the nominal
+OCP's transcription (shooting by default here).
 """
 
 from __future__ import annotations
@@ -45,6 +51,9 @@ def main(argv=None) -> int:
     ap.add_argument("--workers", type=int, default=None)
     ap.add_argument("--seed", type=int, default=2027)
     ap.add_argument("--noise-nm", type=float, default=0.05)
+    ap.add_argument("--robust", type=int, default=0, metavar="K",
+                    help="also the robust pattern over K scenarios, replayed on the truth")
+    ap.add_argument("--method", choices=("collocation", "shooting"), default="shooting")
     args = ap.parse_args(argv)
 
     from fesmsk.ocp.identification.batch import run_batch
@@ -70,7 +79,8 @@ def main(argv=None) -> int:
             truth = IdentifiedSubject(truth_as_identification(doc, tdoc), f"{sid} truth")
             study = PredictiveStudy(subject=SubjectSpec(identified=IdentifiedSubject(
                 doc, str(path))), duration_s=args.duration_s, cadence_rad_s=args.cadence_rad_s,
-                method="shooting", uncertainty_draws=args.draws, uncertainty_seed=int(sid[1:]))
+                method=args.method, uncertainty_draws=args.draws,
+                uncertainty_seed=int(sid[1:]), robust_draws=args.robust)
             try:
                 res = study.run(workers=args.workers)
             except Exception as exc:          # noqa: BLE001  (a row, not a lost study)
@@ -82,10 +92,32 @@ def main(argv=None) -> int:
                                  plant.widths_of_controls(sol.U),
                                  float(sol.states["crank"][0]),
                                  float(sol.states["crank_dot"][0]))
-            u = res.uncertainty["summary"]
+            u = res.uncertainty["summary"] if res.uncertainty else None
             row = {"subject": sid, "error": tru["error"],
                    "target_met_truth": tru.get("target_met"),
-                   "p_target_met": u["probability_target_met"]}
+                   "p_target_met": u["probability_target_met"] if u else math.nan}
+            if res.robust:
+                t, w, (q0, w0) = res.robust["pattern"]
+                rt = replay_pattern(study, truth, t, w, q0, w0)
+                rb = res.robust["summary"]
+                fd = rb.get("fresh_draws", {})
+                row.update({"robust_target_met_truth": rt.get("target_met"),
+                            "robust_mean_cadence_truth": rt.get("mean_cadence_rad_s",
+                                                                math.nan),
+                            "robust_p_target_met": fd.get("probability_target_met_robust",
+                                                          math.nan),
+                            "price_of_robustness_rel": rb["price_of_robustness_rel"],
+                            "error": row["error"] or rt["error"]})
+                print(f"{sid}: robust ({rb['status']}, {rb['iterations']} it., "
+                      f"{rb['wall_time_s']:.1f} s): cadence on truth "
+                      f"{row['robust_mean_cadence_truth']:.4f}, met "
+                      f"{row['robust_target_met_truth']}, P(met) {row['robust_p_target_met']:.2f}"
+                      f", price {100 * rb['price_of_robustness_rel']:+.2f} %", flush=True)
+            if u is None:
+                rows.append(row)
+                print(f"{sid}: nominal cadence on truth {tru.get('mean_cadence_rad_s'):.4f}, "
+                      f"met {row['target_met_truth']}", flush=True)
+                continue
             for k in ("mean_cadence_rad_s", "mean_muscle_power_W"):
                 m = u["metrics"][k]
                 v = tru.get(k, math.nan)
@@ -103,11 +135,20 @@ def main(argv=None) -> int:
     print(f"{len(ok)} of {len(rows)} subjects validated ({args.draws} draws each, "
           f"{args.duration_s:g} s at {args.cadence_rad_s:g} rad/s)")
     for k in ("mean_cadence_rad_s", "mean_muscle_power_W"):
+        if not ok or f"{k}_inside" not in ok[0]:
+            continue
         n_in = sum(r[f"{k}_inside"] for r in ok)
         print(f"| {k} | truth inside the predicted 95 % interval: {n_in}/{len(ok)} |")
     met = [r["target_met_truth"] for r in ok]
     if met:
         print(f"nominal pattern meets the target on the true subject: {sum(met)}/{len(met)}")
+    rmet = [r["robust_target_met_truth"] for r in ok if "robust_target_met_truth" in r]
+    if rmet:
+        price = [r["price_of_robustness_rel"] for r in ok if "robust_target_met_truth" in r]
+        print(f"robust pattern (K = {args.robust}) meets the target on the true subject: "
+              f"{sum(rmet)}/{len(rmet)}; price of robustness median "
+              f"{100 * float(np.median(price)):+.2f} % (range {100 * min(price):+.2f} to "
+              f"{100 * max(price):+.2f} %)")
     for r in rows:
         if r.get("error"):
             print(f"{r['subject']}: {r['error']}")
