@@ -253,6 +253,11 @@ def test_robust_pattern_meets_its_scenarios(identified, tmp_path):
     assert r["scenarios"] == 3 and r["status"] in ("Solve_Succeeded",
                                                     "Solved_To_Acceptable_Level")
     assert r["effort_robust"] >= 0 and r["effort_nominal"] > 0
+    # every scenario's mean cadence over the horizon inside its ±3 % bound (IPOPT's 1e-8)
+    lo, hi = r["scenario_mean_cadence_bounds_rad_s"]
+    assert (lo, hi) == pytest.approx((2.0 * 0.97, 2.0 * 1.03))
+    c_min, c_max = r["scenario_mean_cadence_rad_s"]
+    assert lo - 1e-6 <= c_min <= c_max <= hi + 1e-6
     assert r["price_of_robustness_rel"] == pytest.approx(
         r["effort_robust"] / r["effort_nominal"] - 1)
     fd = r["fresh_draws"]
