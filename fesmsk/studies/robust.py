@@ -14,8 +14,9 @@ cadence over the horizon held within ±``ROBUST_TOLERANCE_REL`` of the target �
 inside the ±5 % of "target met", so that fresh draws meet it too.
 
 Reported (``summary.json`` → ``robust``): the price of robustness — the effort of the robust
-pattern against the nominal optimum's (mean squared normalised width, Coelho 2025 eq. 7's
-effort term, the same number for both) — and, when ``uncertainty_draws`` N > 0, both
+pattern against the nominal optimum's by the same transcription (mean squared normalised
+width, Coelho 2025 eq. 7's effort term, the same number for both; ``effort_nominal_pattern``:
+the study's nominal pattern's, e.g. by collocation) — and, when ``uncertainty_draws`` N > 0, both
 patterns replayed on the same N *fresh* draws (seed ``uncertainty_seed``; the scenarios use
 seed + :data:`ROBUST_SEED_OFFSET`): P(target met) nominal and robust.
 """
@@ -104,7 +105,10 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     times, w_nom, x0 = pattern_of(nominal)
     w_rob = nominal.plant.widths_of_controls(rs.U)
     bounds = f0.meta["pulse_width_bounds_us"]
-    e_nom, e_rob = effort_of(w_nom, bounds), effort_of(w_rob, bounds)
+    # the price against the nominal optimum of the scenarios' own transcription (shooting),
+    # so that it is robustness's and not the transcriptions' difference (~0.5 %)
+    e_nom = effort_of(nominal.plant.widths_of_controls(warm.U), bounds)
+    e_rob = effort_of(w_rob, bounds)
     x0r = (x0[0], float(rs.X[0][0, nominal.plant.state_index("crank_dot")]))
     summary = {**report, "scenarios": k, "status": rs.status, "iterations": rs.iterations,
                "scenario_method": method.label(), "plants_s": plants_s,
@@ -115,5 +119,6 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
                "scenario_mean_cadence_rad_s": [min(rs.mean_cadence_rad_s),
                                                max(rs.mean_cadence_rad_s)],
                "effort_nominal": e_nom, "effort_robust": e_rob,
+               "effort_nominal_pattern": effort_of(w_nom, bounds),
                "price_of_robustness_rel": (e_rob / e_nom - 1.0) if e_nom > 0 else None}
     return {"pattern": (times, w_rob, x0r), "summary": summary, "controls": rs.U}

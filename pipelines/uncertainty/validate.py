@@ -54,6 +54,9 @@ def main(argv=None) -> int:
     ap.add_argument("--robust", type=int, default=0, metavar="K",
                     help="also the robust pattern over K scenarios, replayed on the truth")
     ap.add_argument("--method", choices=("collocation", "shooting"), default="shooting")
+    ap.add_argument("--reuse", default=None, metavar="DIR",
+                    help="a folder with data/ and out/ of earlier synthetic subjects and "
+                         "their identification (skips both; --subjects takes the first)")
     args = ap.parse_args(argv)
 
     from fesmsk.ocp.identification.batch import run_batch
@@ -63,11 +66,17 @@ def main(argv=None) -> int:
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        root = Path(tmp)
-        synthesize(root / "data", args.subjects, args.seed, noise_Nm=args.noise_nm,
-                   protocol="coelho2025+frequency")
-        ident_rows = run_batch([root / "data"], root / "out", workers=args.workers,
-                               progress=False, plot=False)
+        root = Path(tmp) if args.reuse is None else Path(args.reuse)
+        if args.reuse is None:
+            synthesize(root / "data", args.subjects, args.seed, noise_Nm=args.noise_nm,
+                       protocol="coelho2025+frequency")
+            ident_rows = run_batch([root / "data"], root / "out", workers=args.workers,
+                                   progress=False, plot=False)
+        else:
+            ident_rows = [{"subject": d.name, "status": "ok" if (d / "params.json").exists()
+                           else "failed", "error": "", "reason": "no params.json"}
+                          for d in sorted((root / "out").iterdir()) if d.is_dir()]
+            ident_rows = ident_rows[:args.subjects]
         for r in ident_rows:
             sid = r["subject"]
             if r["status"] == "failed":
