@@ -30,7 +30,7 @@ import numpy as np
 
 from fesmsk.errors import InputError
 
-__all__ = ["robust_pattern", "ROBUST_TOLERANCE_REL", "ROBUST_SEED_OFFSET", "effort_of"]
+__all__ = ["ROBUST_SEED_OFFSET", "ROBUST_TOLERANCE_REL", "effort_of", "robust_pattern"]
 
 #: the scenarios' mean cadence bound, inside PATTERN_TOLERANCE_REL (5 %)
 ROBUST_TOLERANCE_REL = 0.03
@@ -51,11 +51,11 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     ``nominal`` the solved PredictiveStudyResult. Returns {'pattern': (times, widths, x0),
     'summary': the ``robust`` block}."""
     from fesmsk.ocp.predictive import MultipleShooting  # noqa: PLC0415
-    from fesmsk.plants import SHARED_DING_TEMPLATES  # noqa: PLC0415
-    from fesmsk.studies.predictive import DIRECT_MAX_S  # noqa: PLC0415
     from fesmsk.ocp.predictive.cycling import build_problem  # noqa: PLC0415
     from fesmsk.ocp.predictive.scenario import solve_scenarios  # noqa: PLC0415
+    from fesmsk.plants import SHARED_DING_TEMPLATES  # noqa: PLC0415
     from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
+    from fesmsk.studies.predictive import DIRECT_MAX_S  # noqa: PLC0415
     from fesmsk.studies.uncertainty import draw_subjects, pattern_of  # noqa: PLC0415
 
     if study.subject.identified is None:

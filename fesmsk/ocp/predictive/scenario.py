@@ -39,8 +39,12 @@ from fesmsk.codegen import codegen_mode
 from fesmsk.errors import InputError
 from fesmsk.ocp.ipopt import QUIET_OPTIONS, call, checked_status
 from fesmsk.ocp.predictive.goals import GoalContext
-from fesmsk.ocp.predictive.transcription import (_bounds, _interval_functions, _Layout,
-                                                 _triplet_sparsity)
+from fesmsk.ocp.predictive.transcription import (
+    _bounds,
+    _interval_functions,
+    _Layout,
+    _triplet_sparsity,
+)
 
 __all__ = ["ScenarioSolution", "solve_scenarios", "template_of"]
 
