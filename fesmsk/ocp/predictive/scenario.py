@@ -44,6 +44,7 @@ from fesmsk.ocp.predictive.transcription import (
     _interval_functions,
     _Layout,
     _triplet_sparsity,
+    goal_terms,
 )
 
 __all__ = ["ScenarioSolution", "solve_scenarios", "template_of"]
@@ -128,16 +129,10 @@ def _goal_functions(f, coordinate, with_mean):
     Xg = ca.reshape(XP[:nX], p.nx, N + 1) * ca.DM(f.x_scale)
     Pg = ca.reshape(XP[nX:], p.np_, N) * ca.DM(f.u_scale)
     ctx = GoalContext(f, Xg, Pg)
-    cost, gs, lbs, ubs = ca.SX(0.0), [], [], []
-    for goal in f.goals:
-        if goal.mode == "cost":
-            cost = cost + goal.weight * goal.cost(ctx)
-        else:
-            gg, lb, ub = goal.constraint(ctx)
-            gg = ca.vec(gg)
-            gs.append(gg)
-            lbs.append(np.broadcast_to(lb, gg.shape[0]))
-            ubs.append(np.broadcast_to(ub, gg.shape[0]))
+    costs, gs, lbs, ubs = goal_terms(f, ctx)
+    cost = ca.SX(0.0)
+    for c in costs.values():
+        cost = cost + c
     if with_mean:
         q = ctx.state(coordinate)
         gs.append((q[:, -1] - q[:, 0]) / f.duration_s)

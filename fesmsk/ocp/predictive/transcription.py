@@ -315,6 +315,24 @@ class _Shell:
     u_scale: np.ndarray
 
 
+
+def goal_terms(f, ctx):
+    """({cost goal name: weight × cost}, [constraint g], [lower bound], [upper bound]) of the
+    goals of formulation ``f`` on ``ctx`` (a :class:`GoalContext`); each constraint
+    flattened, its bounds broadcast to its length. Shared by the transcriptions and the
+    scenario OCP."""
+    costs, gs, lbs, ubs = {}, [], [], []
+    for goal in f.goals:
+        if goal.mode == "cost":
+            costs[goal.name] = goal.weight * goal.cost(ctx)
+        else:
+            gg, lb, ub = goal.constraint(ctx)
+            gg = ca.vec(gg)
+            gs.append(gg)
+            lbs.append(np.broadcast_to(lb, gg.shape[0]))
+            ubs.append(np.broadcast_to(ub, gg.shape[0]))
+    return costs, gs, lbs, ubs
+
 def transcribe(f, method, codegen: str | None = None) -> StructuredNLP:
     """Transcribe ``f`` by ``method`` into a :class:`StructuredNLP` (``codegen``: see
     :mod:`fesmsk.codegen`; the interval Functions are then compiled C)."""
@@ -341,16 +359,7 @@ def transcribe(f, method, codegen: str | None = None) -> StructuredNLP:
     Xg = ca.reshape(XPs[:nX], p.nx, N + 1) * ca.DM(f.x_scale)
     Pg = ca.reshape(XPs[nX:], p.np_, N) * ca.DM(f.u_scale)
     ctx = GoalContext(f, Xg, Pg)
-    costs, gcs, lbs, ubs = {}, [], [], []
-    for goal in f.goals:
-        if goal.mode == "cost":
-            costs[goal.name] = goal.weight * goal.cost(ctx)
-        else:
-            gg, lb, ub = goal.constraint(ctx)
-            gg = ca.vec(gg)
-            gcs.append(gg)
-            lbs.append(np.broadcast_to(lb, gg.shape[0]))
-            ubs.append(np.broadcast_to(ub, gg.shape[0]))
+    costs, gcs, lbs, ubs = goal_terms(f, ctx)
     fg = sum(costs.values()) if costs else ca.SX(0.0)
     gg = ca.vertcat(*gcs) if gcs else ca.SX(0, 1)
     ngg = gg.shape[0]
