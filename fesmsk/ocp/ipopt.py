@@ -71,6 +71,10 @@ def call(solver, **kwargs):
     _ACTIVE.append(kept)
     try:
         result = solver(**kwargs)
+    except Exception:
+        if kept["exc"] is not None:    # an evaluation error that was the kept interrupt
+            raise kept["exc"] from None
+        raise
     finally:
         _ACTIVE.pop()
         for sig, handler in saved.items():

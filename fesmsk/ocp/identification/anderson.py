@@ -19,7 +19,7 @@ import numpy as np
 
 from fesmsk.muscles.activation import ding2007 as d7
 from fesmsk.ocp.identification import transcription as tr
-from fesmsk.ocp.identification.estimation import solve
+from fesmsk.ocp.identification.estimation import solve, with_covariance
 from fesmsk.ocp.identification.robust import OUTLIER_Z, robust_sigma
 from fesmsk.ocp.identification.torque_map import KNEE_MOMENT_ARMS_M
 from fesmsk.ocp.ipopt import QUIET_OPTIONS
@@ -139,9 +139,10 @@ def fit_isokinetic(meta, trials, core: dict, a_of_knee, drift_factor, cfg,
                               [d[k] for d, k in zip(
                                   _force_derivatives(parts, core, a_of_knee, upstream, cfg),
                                   keep)])
+        cov = np.array(fit.cov, float)
+        cov[:2, :2] += S @ np.asarray(upstream["cov"], float) @ S.T
         fit = dataclasses.replace(
-            _with_added_covariance(fit, S @ np.asarray(upstream["cov"], float) @ S.T),
-            sensitivity=S, fixed_names=tuple(upstream["names"]),
+            with_covariance(fit, specs, cov), sensitivity=S, fixed_names=tuple(upstream["names"]),
             fixed_values=tuple(_upstream_values(upstream, core)))
     return fit, grids, preds
 
@@ -236,22 +237,6 @@ def omega_sensitivity(fit, data, dbase) -> np.ndarray:
     Hzp = Jz.T @ G
     Hzp[:2] += np.stack([(r * dA[k]) @ D for k in range(2)])
     return -np.linalg.solve(Hzz, Hzp)[:2]
-
-
-def _with_added_covariance(fit, C_up):
-    """``fit`` with C_up added to its (ω1, ω2) block; se and CI recomputed (Student t as in
-    :func:`.estimation.solve`)."""
-    from scipy import stats  # noqa: PLC0415
-    cov = np.array(fit.cov, float)
-    cov[:2, :2] += C_up
-    dof = max(fit.residuals.size - len(fit.estimates), 1)
-    q = float(stats.t.ppf(0.5 + fit.level / 2, dof))
-    est = list(fit.estimates)
-    for k in range(2):
-        e = est[k]
-        se = float(np.sqrt(cov[k, k]))
-        est[k] = dataclasses.replace(e, se=se, ci_low=e.value - q * se, ci_high=e.value + q * se)
-    return dataclasses.replace(fit, estimates=est, cov=cov)
 
 
 def _isokinetic_solve(specs, data, cfg):

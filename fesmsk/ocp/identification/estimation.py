@@ -108,10 +108,6 @@ def solve(problem, y: np.ndarray, level: float = 0.95, what: str = "identificati
     if warm is not None:
         kw = {"x0": warm["x"], "lam_x0": warm["lam_x"], "lam_g0": warm["lam_g"]}
     sol = call(problem.solver, lbx=problem.lbx, ubx=problem.ubx, lbg=0, ubg=0, **kw)
-    pending = getattr(problem.solver, "_fesmsk_interrupt", None)
-    if pending and pending["exc"] is not None:   # an interrupt inside a callback (kernel)
-        exc, pending["exc"] = pending["exc"], None
-        raise exc
     status, iterations = checked_status(problem.solver, what)
     raw = {"x": np.asarray(sol["x"]).ravel(), "lam_x": np.asarray(sol["lam_x"]).ravel(),
            "lam_g": np.asarray(sol["lam_g"]).ravel()}
@@ -159,16 +155,27 @@ def covariance_fit(specs, theta, r, J, y, status, iterations, level, half_hessia
             cov, method = sigma2 * np.linalg.inv(Hs), "observed information"
         except np.linalg.LinAlgError:
             pass
-    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     se_gn = np.sqrt(np.clip(np.diag(cov_gn), 0.0, None))
-    t = float(stats.t.ppf(0.5 + level / 2.0, dof))
     est = []
     for i, s in enumerate(specs):
         span = s.upper - s.lower
         at_bound = bool(min(theta[i] - s.lower, s.upper - theta[i]) <= 1e-4 * max(span, 1e-12))
-        est.append(Estimate(s.name, s.unit, float(theta[i]), float(se[i]),
-                            float(max(theta[i] - t * se[i], s.lower)),
-                            float(min(theta[i] + t * se[i], s.upper)), at_bound,
+        est.append(Estimate(s.name, s.unit, float(theta[i]), 0.0, 0.0, 0.0, at_bound,
                             float(se_gn[i])))
-    return Fit(est, cov, r, np.asarray(y, float), status, iterations, float(np.sqrt(sigma2)),
-               level, method)
+    return with_covariance(Fit(est, cov, r, np.asarray(y, float), status, iterations,
+                               float(np.sqrt(sigma2)), level, method), specs, cov)
+
+
+def with_covariance(fit: Fit, specs, cov) -> Fit:
+    """``fit`` with covariance ``cov`` of its estimates (``specs`` in the same order): each
+    se = √C_ii and CI θ̂ ± t_{1−α/2, N−n} se clipped to the spec's bounds; the Gauss–Newton
+    se and the at-bound flags are kept."""
+    cov = np.asarray(cov, float)
+    se = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    dof = max(fit.residuals.size - len(fit.estimates), 1)
+    t = float(stats.t.ppf(0.5 + fit.level / 2.0, dof))
+    est = [dataclasses.replace(e, se=float(se[i]), ci_low=float(max(e.value - t * se[i],
+                                                                    s.lower)),
+                               ci_high=float(min(e.value + t * se[i], s.upper)))
+           for i, (e, s) in enumerate(zip(fit.estimates, specs))]
+    return dataclasses.replace(fit, estimates=est, cov=cov)

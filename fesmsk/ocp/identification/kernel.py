@@ -310,46 +310,27 @@ class ResidualModel:
         return self._last_h[1]
 
 
-def _is_interrupt(exc: BaseException) -> BaseException | None:
-    """The KeyboardInterrupt / SystemExit ``exc`` is or carries, else None: a Ctrl-C landing
-    inside a C call (e.g. ``DM.__array__``) surfaces as a SystemError "returned a result with
-    an exception set" whose cause is the interrupt."""
-    if isinstance(exc, (KeyboardInterrupt, SystemExit)):
-        return exc
-    inner = exc.__cause__ or exc.__context__
-    if isinstance(exc, SystemError) and isinstance(inner, (KeyboardInterrupt, SystemExit)):
-        return inner
-    return None
-
-
 class _Callback(ca.Callback):
     """A numeric Python function as a CasADi Function (dense inputs, given output sparsity).
 
-    ``interrupt`` (a dict shared by a problem's callbacks): an interrupt raised anywhere in
-    ``eval`` (the conversions included) is kept there instead of reaching CasADi, which would
-    swallow it as an evaluation error, and every evaluation from then on returns NaN so that
-    IPOPT stops at once; :func:`.estimation.solve` raises it after the solver returns. The
-    same NaN answer follows an interrupt CasADi caught between callbacks
-    (:func:`fesmsk.ocp.ipopt.pending_interrupt`)."""
+    A signal handler's exception (Ctrl-C, the identify command's grace alarm, SIGTERM)
+    raised in ``eval`` would be swallowed by CasADi as an evaluation error and IPOPT would go
+    on: :func:`fesmsk.ocp.ipopt.call`, through which every solve runs, keeps it and raises
+    it when the solver returns, and from then on (:func:`~fesmsk.ocp.ipopt.pending_interrupt`)
+    every evaluation returns NaN so that IPOPT stops at once."""
 
-    def __init__(self, name, fn, sp_in, sp_out, grad=None, interrupt: dict | None = None):
+    def __init__(self, name, fn, sp_in, sp_out, grad=None):
         ca.Callback.__init__(self)
         self._fn, self._in, self._out, self._grad = fn, sp_in, sp_out, grad
-        self._interrupt = interrupt
         self.construct(name, {})
 
     def eval(self, args):
-        it = self._interrupt
-        if it is None:
-            return self._eval(args)
-        if it["exc"] is None and pending_interrupt() is None:
+        if pending_interrupt() is None:
             try:
                 return self._eval(args)
-            except BaseException as exc:      # noqa: BLE001 - only interrupts are kept
-                inner = _is_interrupt(exc)
-                if inner is None:
+            except BaseException:             # noqa: BLE001 - a signal's is kept by call
+                if pending_interrupt() is None:
                     raise
-                it["exc"] = inner
         return [ca.DM(sp, np.nan) for sp in self._out]
 
     def get_n_in(self):
@@ -379,7 +360,7 @@ class _Callback(ca.Callback):
             return [fbar.item() * grad(x)]
 
         self._rev = _Callback(name, rev, [self._in[0], self._out[0], self._out[0]],
-                              [self._in[0]], interrupt=self._interrupt)
+                              [self._in[0]])
         return self._rev
 
 
@@ -423,18 +404,12 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
         Jz = J * scale
         return [np.triu(lam_f.item() * 2.0 * w * (Jz.T @ Jz))]
 
-    # a KeyboardInterrupt (Ctrl-C, or the identify command's grace alarm) raised inside a
-    # callback would be swallowed by CasADi as an evaluation error and IPOPT would go on: it
-    # is kept here, every later evaluation returns NaN (IPOPT stops at once), and
-    # estimation.solve raises it after the solver returns
-    interrupt: dict = {"exc": None}
-
     cbs = [_Callback("identification_f", f_of, [dense(npar, 1)], [dense(1, 1)],
-                     grad=lambda zz: grad_of(zz, None)[1], interrupt=interrupt),
+                     grad=lambda zz: grad_of(zz, None)[1]),
            _Callback("nlp_grad_f", grad_of, [dense(npar, 1), e0],
-                     [dense(1, 1), dense(npar, 1)], interrupt=interrupt),
+                     [dense(1, 1), dense(npar, 1)]),
            _Callback("nlp_hess_l", hess_of, [dense(npar, 1), e0, dense(1, 1), e0],
-                     [ca.Sparsity.upper(npar)], interrupt=interrupt)]
+                     [ca.Sparsity.upper(npar)])]
     z = ca.MX.sym("z", npar)
     # adaptive barrier update: same optimum, fewer iterations than the monotone default on
     # these least-squares problems
@@ -443,7 +418,6 @@ def build_problem(grids, specs, param_of, n_sub: int = tr.N_SUB_DEFAULT,
     opts.update(ipopt_options or {})
     solver = ca.nlpsol("identification", "ipopt", {"x": z, "f": cbs[0](z)}, opts)
     solver._fesmsk_keep = (cbs, model)        # the callbacks must outlive the solver
-    solver._fesmsk_interrupt = interrupt
     return tr.Problem(specs, solver, np.array([s.guess / s.scale for s in specs]),
                       np.array([s.lower / s.scale for s in specs]),
                       np.array([s.upper / s.scale for s in specs]), npar,
