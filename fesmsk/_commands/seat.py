@@ -92,8 +92,11 @@ def register(subparsers) -> None:
                    help="also run the study on N draws of the identified subject (its "
                         "params.json covariance): intervals of the optimum and of psi, "
                         "uncertainty_draws.csv, uncertainty.png")
+    from fesmsk._commands._args import spec_default
+    from fesmsk.studies.specs import SeatStudy
     u.add_argument("--uncertainty-seed", type=number(0, 2 ** 32 - 1, integer=True),
-                   help="seed of the draws (default 0)")
+                   default=spec_default(SeatStudy, "uncertainty_seed"),
+                   help="seed of the draws")
     u.add_argument("--scheduler", help="Dask scheduler address for the draws (default: the "
                                        "local pool of --workers)")
     p.set_defaults(func=run)
@@ -158,9 +161,8 @@ def seat_study(args):
             raise InputError("--uncertainty", args.uncertainty_draws,
                              "needs --params with an identification params.json")
         unc = {"identified": IdentifiedSubject.from_file(p),
-               "uncertainty_draws": args.uncertainty_draws}
-        if args.uncertainty_seed is not None:
-            unc["uncertainty_seed"] = args.uncertainty_seed
+               "uncertainty_draws": args.uncertainty_draws,
+               "uncertainty_seed": args.uncertainty_seed}
     study = SeatStudy(subjects=tuple(opts.subjects.values()), grid=opts.spec,
                       methods=tuple(opts.methods), refine=opts.refine, figures=opts.figures,
                       muscle_model=opts.muscle_model,

@@ -143,15 +143,10 @@ def propagate_seat(study, nominal, n: int, seed: int = 0, workers=None, schedule
                    progress: bool = False) -> dict:
     """The seat study of ``n`` draws of its one identified subject, summarised against the
     nominal :class:`~fesmsk.design.seat.study.SubjectResult` ``nominal``: {'summary': the
-    ``uncertainty`` block, 'draws': one row per draw and method}."""
+    ``uncertainty`` block, 'draws': one row per draw and method}. ``study`` is a checked
+    SeatStudy (one identified subject, the Anderson model: its ``__post_init__``)."""
     from fesmsk.studies.uncertainty import _map_draws, interval  # noqa: PLC0415
 
-    if study.identified is None or len(study.subjects) != 1:
-        raise InputError("uncertainty_draws", n, "needs one identified subject (--params "
-                         "params.json)")
-    if study.muscle_model != "anderson":
-        raise InputError("uncertainty_draws", n, "with the Anderson muscle model only (the "
-                         "identification's blocks)")
     subjects, report = draw_seat_subjects(study.subjects[0], study.identified, n, seed)
     outs = _map_draws(seat_draw, [(s, study.grid, study.methods, study.refine)
                                   for s in subjects], workers, scheduler, progress,
