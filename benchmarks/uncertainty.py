@@ -15,7 +15,7 @@ coelho2025+frequency) identified by ``fesmsk identify`` (not timed). Cases::
         (the same pattern's delta-method band, fesmsk.studies.linearised, against the
          sampled draws' standard deviations; goal: ≤ 2 s)
 
-    BENCHMARK uncertainty robust scenarios=20 duration_s=3 plants_s= warm_start_s= build_s=
+    BENCHMARK uncertainty robust scenarios=20 duration_s=3 plants_s= warm_start_s= bounded_nominal_s= build_s=
         solve_s= wall_s= iterations= status= target_60s=
         (``fesmsk optimise --params P --duration-s 3 --robust 20``: the default 3 s Coelho 2025
          problem, rolling start at 4.4 rad/s; the scenario OCP after the nominal solve, which
@@ -92,6 +92,7 @@ def robust_case(ident, a) -> None:
     wall = time.perf_counter() - t0
     print(f"BENCHMARK uncertainty robust scenarios={a.scenarios} duration_s=3 "
           f"plants_s={r['plants_s']:.1f} warm_start_s={r['warm_start_s']:.1f} "
+          f"bounded_nominal_s={(r['bounded_nominal'] or {}).get('wall_time_s', 0.0):.1f} "
           f"build_s={r['build_time_s']:.1f} solve_s={r['solve_time_s']:.1f} "
           f"wall_s={wall:.1f} iterations={r['iterations']} status={r['status']} "
           f"codegen={r['codegen'].split()[0]} "

@@ -267,6 +267,37 @@ def test_robust_pattern_meets_its_scenarios(identified, tmp_path):
     assert len(rows) == 7
 
 
+def test_robust_pattern_starts_from_the_bounded_nominal_and_names_an_unreachable_target(
+        identified):
+    """A target near the subject's reach (the effort-free optimum's mean cadence,
+    ``reachable_mean_cadence``, from a rolling start below it): the nominal optimum settles
+    below the scenarios' −3 % bound (its effort weight), so the nominal subject is first
+    solved alone with the bound and that optimum starts the scenarios — every scenario ends
+    inside its bound. A target beyond reach is an InputError naming ``cadence_rad_s`` and
+    the largest target the bound allows (reach / 0.97), not minutes of IPOPT."""
+    import dataclasses
+
+    from fesmsk.errors import InputError
+    from fesmsk.studies.robust import reachable_mean_cadence
+    from fesmsk.studies.specs import PredictiveStudy, SubjectSpec
+
+    base = PredictiveStudy(subject=SubjectSpec(identified=IdentifiedSubject.from_file(
+        identified[1])), duration_s=0.2, cadence_rad_s=2.0, initial_cadence_rad_s=1.5,
+        method="shooting", robust_draws=2, codegen="off")
+    reach = reachable_mean_cadence(base)
+    assert 1.5 < reach < 2.0 * 0.97
+    res = dataclasses.replace(base, cadence_rad_s=reach).run(workers=0)
+    r = res.robust["summary"]
+    lo, hi = r["scenario_mean_cadence_bounds_rad_s"]
+    assert r["nominal_mean_cadence_rad_s"] < lo            # why the bounded stage ran
+    assert r["bounded_nominal"]["status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    c_min, c_max = r["scenario_mean_cadence_rad_s"]
+    assert lo - 1e-6 <= c_min <= c_max <= hi + 1e-6
+    with pytest.raises(InputError, match="cadence_rad_s") as exc:
+        base.run(workers=0)                                 # 2.0 > reach / 0.97
+    assert f"{reach / 0.97:.3f} rad/s" in str(exc.value)
+
+
 def test_linearised_sensitivity_equals_the_event_simulator(identified):
     """The delta method's Jacobian (CasADi forward mode through the differentiable replay)
     predicts what the independent event simulator (0.5 ms RK4, its own integrator) gives when
@@ -440,3 +471,71 @@ def test_rowing_uncertainty_cli_and_zero_covariance(identified, tmp_path):
         np.testing.assert_array_equal(res.uncertainty["seat_band"][q], nominal)
     m = res.uncertainty["summary"]["metrics"]["seat_travel_m"]
     assert m["low"] == m["median"] == m["high"] == res.metrics["seat_travel_m"]
+
+
+def test_stroke_replay_metrics_of_an_analytic_stroke():
+    """The per-stroke metrics of a replay on an analytic seat trace s(t) = s0 + A(1 − cos
+    2πt/T) at 50 Hz over 3 strokes of T = 3 s (20 strokes/min): travel 2A each (t = T/2 is a
+    sample), catches at kT, 20 strokes/min, the work's slope as mean power; a second stroke
+    10 % short (beyond the 5 % travel tolerance) is a missed target."""
+    from fesmsk.studies.stroke_uncertainty import stroke_replay_metrics
+    T, A, h = 3.0, 0.15, 0.02
+    t = h * np.arange(int(3 * T / h) + 1)
+    s = 0.5 + A * (1 - np.cos(2 * np.pi * t / T))
+    out = stroke_replay_metrics(t, s, 40.0 * t, 7.0 * t, T, 3, 20.0, 2 * A)
+    np.testing.assert_allclose(out["travel_m"], [2 * A] * 3, rtol=1e-12)
+    np.testing.assert_allclose(out["catch_s"], [0.0, T, 2 * T], atol=1e-12)
+    m = out["metrics"]
+    assert m["strokes_per_min"] == pytest.approx(20.0)
+    assert m["mean_muscle_power_W"] == pytest.approx(40.0)
+    assert m["mean_arm_power_W"] == pytest.approx(7.0)
+    assert out["target_met"]
+    short = np.where((t >= T) & (t < 2 * T), 0.5 + 0.9 * (s - 0.5), s)
+    assert not stroke_replay_metrics(t, short, 40.0 * t, 7.0 * t, T, 3, 20.0, 2 * A)[
+        "target_met"]
+
+
+def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, capsys):
+    """A stroke pattern (the PD tracking law's simulated pulses on the identified rowing
+    plant, no arm pull) replayed on draws: with Σ = 0 every draw is the nominal subject's
+    replay exactly; drawn subjects give finite per-stroke metrics. ``optimise --ergometer
+    rowing --uncertainty N`` without --params is refused (the draws need a covariance)."""
+    from types import SimpleNamespace
+
+    from fesmsk.cli import main
+    from fesmsk.studies.rowing_run import rowing_run_plant
+    from fesmsk.studies.rowing_stroke import tracking_guess
+    from fesmsk.studies.specs import StrokeStudy, SubjectSpec
+    from fesmsk.studies.stroke_uncertainty import propagate_stroke
+
+    doc = json.loads(identified[1].read_text())
+    study = StrokeStudy(subject=SubjectSpec(identified=IdentifiedSubject(doc, "S001")),
+                        duration_s=3.0, stroke_rate_spm=20.0)
+    plant, _, _ = rowing_run_plant(study.subject, study.ergometer, ocp=True)
+    N = 150                                                  # one 3 s stroke at 50 Hz
+    X, U = tracking_guess(plant, N, 0.5, study.seat_travel_m, 50.0)   # (ρ per muscle, arm)
+    assert U.shape == (N, len(plant.muscles) + 1)
+    res = SimpleNamespace(plant=plant, result=SimpleNamespace(
+        solution=SimpleNamespace(U=U, X=X)))
+    zero = dataclasses_replace_subject(study, _with_covariance(doc, 0.0))
+    u0 = propagate_stroke(zero, res, 2, workers=0, strokes=2)
+    nom = u0["nominal"]
+    assert not nom["error"] and len(nom["travel_m"]) == 2
+    for d in u0["draws"]:
+        assert d["travel_m"] == nom["travel_m"] and d["seat_m"] == nom["seat_m"]
+    u = propagate_stroke(study, res, 2, seed=1, workers=0, strokes=2)
+    assert u["summary"]["failed"] == 0
+    assert all(np.isfinite(d["metrics"]["seat_travel_min_m"]) for d in u["draws"])
+    assert u["seat_band"].shape == (3, len(u["t_s"]))
+    assert main(["optimise", "--ergometer", "rowing", "--height-m", "1.8", "--mass-kg", "75",
+                 "--sex", "male", "--uncertainty", "2", "--duration-s", "3",
+                 "--out", "unused"]) == 2
+    assert "uncertainty_draws" in capsys.readouterr().err
+
+
+def dataclasses_replace_subject(study, doc):
+    import dataclasses
+
+    from fesmsk.studies.specs import SubjectSpec
+    return dataclasses.replace(study, subject=SubjectSpec(identified=IdentifiedSubject(
+        doc, "zero")))

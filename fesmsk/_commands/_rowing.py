@@ -95,7 +95,9 @@ def run_optimise(args) -> int:
 
     study = stroke_study(args)
     outs = OutputSet(args.out, "optimise").begin()   # checked and locked before the solve
-    res = study.run(progress=not args.no_progress)   # SolverError -> exit 2
+    res = study.run(progress=not args.no_progress,   # SolverError -> exit 2
+                    workers=getattr(args, "workers", None),
+                    scheduler=getattr(args, "scheduler", None))
     res.write(outs.tmp)
     out = outs.commit()
     report_stroke(res, out)
@@ -116,3 +118,12 @@ def report_stroke(res, out) -> None:
               f"{100 * m['errors_rel']['period']:+.1f} %)")
     print(f"wrote {out / 'trajectory.csv'}, {out / 'summary.json'}, {out / 'motion.mot'}, "
           f"{out / 'optimal.png'}")
+    if res.uncertainty:
+        u = res.uncertainty["summary"]
+        m = u["metrics"]
+        print(f"on {u['draws']} draws ({u['failed']} failed): P(target met) "
+              f"{u['probability_target_met']}, strokes/min {m['strokes_per_min']['median']:.2f} "
+              f"({m['strokes_per_min']['low']:.2f}-{m['strokes_per_min']['high']:.2f}), "
+              f"shortest stroke's travel {m['seat_travel_min_m']['median']:.3f} m "
+              f"({m['seat_travel_min_m']['low']:.3f}-{m['seat_travel_min_m']['high']:.3f}) -> "
+              f"{out / 'uncertainty.png'}")

@@ -184,7 +184,8 @@ def stroke_study(args):
     return StrokeStudy(subject=subject_spec(args), duration_s=args.duration_s,
                        ergometer=rowing_spec(args), **_given(
                            args, "stroke_rate_spm", "seat_travel_m", "stim_frequency_hz",
-                           "catch_offset_m", "arm_weight", "max_iter", "codegen"))
+                           "catch_offset_m", "arm_weight", "max_iter", "codegen"),
+                       **_draw_fields(args))
 
 
 def tuning_study(args):

@@ -28,9 +28,10 @@ import time
 
 import numpy as np
 
-from fesmsk.errors import InputError
+from fesmsk.errors import InputError, SolverError
 
-__all__ = ["ROBUST_SEED_OFFSET", "ROBUST_TOLERANCE_REL", "effort_of", "robust_pattern"]
+__all__ = ["ROBUST_SEED_OFFSET", "ROBUST_TOLERANCE_REL", "effort_of", "reachable_mean_cadence",
+           "robust_pattern"]
 
 #: the scenarios' mean cadence bound, inside PATTERN_TOLERANCE_REL (5 %)
 ROBUST_TOLERANCE_REL = 0.03
@@ -44,6 +45,29 @@ def effort_of(widths_s, bounds_us) -> float:
     lo, hi = (1e-6 * b for b in bounds_us)
     u = (np.asarray(widths_s, float) - lo) / (hi - lo)
     return float(np.mean(u ** 2))
+
+
+def reachable_mean_cadence(study, plant=None) -> float:
+    """The largest mean cadence over the horizon (rad/s) the subject of ``study`` reaches:
+    the study's OCP (its grid, rolling start, pulse-width bounds) with the effort and
+    co-activation weights zero, solved by multiple shooting — the cadence goal alone drives
+    the crank as fast as the muscles can. ``plant``: the study's plant, if built."""
+    from fesmsk.ocp.predictive import MultipleShooting, solve  # noqa: PLC0415
+    from fesmsk.ocp.predictive.cycling import build_problem  # noqa: PLC0415
+    from fesmsk.studies.cycling_run import build_cycle_plant  # noqa: PLC0415
+    if plant is None:
+        plant, _ = build_cycle_plant(study.subject, study.ergometer, study.muscles)
+    n = max(1, round(study.duration_s * study.frequency_hz))
+    target = 3.0 * max(study.cadence_rad_s, 1.0)       # beyond reach: the goal never rests
+    f = build_problem(plant, n, cadence_rad_s=min(target, 20.0),
+                      frequency_hz=study.frequency_hz,
+                      initial_cadence_rad_s=(study.cadence_rad_s
+                                             if study.initial_cadence_rad_s is None
+                                             else study.initial_cadence_rad_s),
+                      weights={"effort": 0.0, "coactivation": 0.0})
+    sol = solve(f, MultipleShooting(), max_iter=study.max_iter, codegen=study.codegen)
+    q = sol.states["crank"]
+    return float((q[-1] - q[0]) / (n / study.frequency_hz))
 
 
 def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False) -> dict:
@@ -69,20 +93,22 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     N = f0.n_intervals
     t0 = time.perf_counter()
     subjects, report = draw_subjects(study.subject.identified, k, seed)
-    fs = []
+    m = f0.meta
+
+    def formulation(subject):
+        plant, _ = build_cycle_plant(dataclasses.replace(study.subject, identified=subject),
+                                     study.ergometer, study.muscles)
+        return build_problem(plant, N, cadence_rad_s=m["cadence_rad_s"], power_W=m["power_W"],
+                             frequency_hz=m["frequency_hz"], power_weight=m["power_weight"],
+                             power_mode=m["power_mode"], weights=m["weights"],
+                             initial_cadence_rad_s=m["initial_cadence_rad_s"],
+                             pulse_width_bounds_us=m["pulse_width_bounds_us"],
+                             guess=(sol0.X, sol0.U))
+
     token = SHARED_DING_TEMPLATES.set(True)        # every draw from the subject's template
     try:
-        for s in subjects:
-            plant, _ = build_cycle_plant(dataclasses.replace(study.subject, identified=s),
-                                         study.ergometer, study.muscles)
-            m = f0.meta
-            fs.append(build_problem(plant, N, cadence_rad_s=m["cadence_rad_s"],
-                                    power_W=m["power_W"], frequency_hz=m["frequency_hz"],
-                                    power_weight=m["power_weight"],
-                                    power_mode=m["power_mode"], weights=m["weights"],
-                                    initial_cadence_rad_s=m["initial_cadence_rad_s"],
-                                    pulse_width_bounds_us=m["pulse_width_bounds_us"],
-                                    guess=(sol0.X, sol0.U)))
+        fs = [formulation(s) for s in subjects]
+        f_nom = formulation(study.subject.identified)
     finally:
         SHARED_DING_TEMPLATES.reset(token)
     plants_s = time.perf_counter() - t0
@@ -99,9 +125,40 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     warm_s = time.perf_counter() - tw
     c = study.cadence_rad_s
     bounds_c = (c * (1 - ROBUST_TOLERANCE_REL), c * (1 + ROBUST_TOLERANCE_REL))
+    q = warm.states["crank"]
+    nominal_mean = float((q[-1] - q[0]) / f0.duration_s)
+    start, start_scale, bounded = warm, nominal.plant.input_scale, None
+    if not bounds_c[0] <= nominal_mean <= bounds_c[1]:
+        # the nominal optimum is outside the scenarios' cadence bound (its effort weight
+        # settles it below the target): the start of K scenarios would be far from
+        # feasible, and IPOPT, warm-started near the nominal's duals, crawls (S004 of the
+        # truth validation: 0.49 rad/s below the bound, steps of 1e-3 for minutes). First
+        # the nominal subject alone with the bound — one scenario, a small problem — and
+        # its primal-dual optimum starts the K scenarios
+        # (a cold dual start: the nominal's multipliers, with the bound's at 0, and a small
+        # barrier parameter stalled IPOPT in restoration)
+        tb = time.perf_counter()
+        try:
+            rs0 = solve_scenarios([f_nom], method, bounds_c, max_iter=study.max_iter,
+                                  codegen=study.codegen, warm_start=warm, hessian="exact",
+                                  warm_multipliers=False)
+        except SolverError as exc:
+            if exc.status != "Infeasible_Problem_Detected":
+                raise
+            reach = reachable_mean_cadence(study)
+            raise InputError("cadence_rad_s", c, f"a robust pattern needs every scenario's "
+                             f"mean cadence within ±{100 * ROBUST_TOLERANCE_REL:g} % of the "
+                             f"target; the identified subject reaches at most "
+                             f"{reach:.3f} rad/s mean over the {f0.duration_s:g} s horizon "
+                             f"from this start (pulse widths within their bounds), so the target must be ≤ "
+                             f"{reach / (1 - ROBUST_TOLERANCE_REL):.3f} rad/s "
+                             f"(IPOPT: {exc.status})") from exc
+        start, start_scale = rs0.as_warm_start(nominal.plant.nx, N), None
+        bounded = {"status": rs0.status, "iterations": rs0.iterations,
+                   "wall_time_s": time.perf_counter() - tb}
     rs = solve_scenarios(fs, method, bounds_c, max_iter=study.max_iter,
-                         codegen=study.codegen, warm_start=warm, hessian="exact",
-                         warm_input_scale=nominal.plant.input_scale)
+                         codegen=study.codegen, warm_start=start, hessian="exact",
+                         warm_input_scale=start_scale)
     times, w_nom, x0 = pattern_of(nominal)
     w_rob = nominal.plant.widths_of_controls(rs.U)
     bounds = f0.meta["pulse_width_bounds_us"]
@@ -112,9 +169,11 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     x0r = (x0[0], float(rs.X[0][0, nominal.plant.state_index("crank_dot")]))
     summary = {**report, "scenarios": k, "status": rs.status, "iterations": rs.iterations,
                "scenario_method": method.label(), "plants_s": plants_s,
-               "warm_start_s": warm_s, "build_time_s": rs.build_time_s,
+               "warm_start_s": warm_s, "nominal_mean_cadence_rad_s": nominal_mean,
+               "bounded_nominal": bounded, "build_time_s": rs.build_time_s,
                "solve_time_s": rs.wall_time_s - rs.build_time_s,
-               "wall_time_s": plants_s + rs.wall_time_s, "codegen": rs.codegen,
+               "wall_time_s": plants_s + warm_s + (bounded or {}).get("wall_time_s", 0.0)
+               + rs.wall_time_s, "codegen": rs.codegen,
                "scenario_mean_cadence_bounds_rad_s": list(bounds_c),
                "scenario_mean_cadence_rad_s": [min(rs.mean_cadence_rad_s),
                                                max(rs.mean_cadence_rad_s)],

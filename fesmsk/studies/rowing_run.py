@@ -294,6 +294,7 @@ class StrokeStudyResult:
     result: object               # fesmsk.ocp.predictive.rowing.StrokeResult
     subject: object
     replay_deviation: dict
+    uncertainty: dict | None = None          # stroke_uncertainty.propagate_stroke's result
 
     @property
     def metrics(self) -> dict:
@@ -327,7 +328,8 @@ class StrokeStudyResult:
                 | {"handle_travel_m": float(handle.max() - handle.min())},
                 "forward_replay": {"what": "optimal pulses and arm force replayed by fesmsk.sim."
                                            "simulate (RK4 <= 0.5 ms, calcium from zero) from "
-                                           "x(0)", **self.replay_deviation}}
+                                           "x(0)", **self.replay_deviation}} | (
+            {"uncertainty": self.uncertainty["summary"]} if self.uncertainty else {})
 
     def write(self, out) -> Path:
         import numpy as np  # noqa: PLC0415
@@ -358,8 +360,33 @@ class StrokeStudyResult:
               "handle_travel_m": float(handle.max() - handle.min())}
         plot_rowing(cols, pm, out / "optimal.png",
                     title=f"FES rowing, optimal stroke ({sol.status})")
+        if self.uncertainty:
+            self._write_uncertainty(out)
         write_spec(out / SPEC_FILE, self.spec)
         return out
+
+    def _write_uncertainty(self, out) -> None:
+        """uncertainty_bands.csv (the seat's band over the replayed strokes and the nominal
+        subject's replay), uncertainty_draws.csv and uncertainty.png."""
+        import numpy as np  # noqa: PLC0415
+
+        from fesmsk.io.atomic import write_csv  # noqa: PLC0415
+        from fesmsk.studies.stroke_uncertainty import STROKE_DRAW_METRICS  # noqa: PLC0415
+        from fesmsk.viz.uncertainty_plots import plot_stroke_bands  # noqa: PLC0415
+        u = self.uncertainty
+        nom = u["nominal"]
+        if u["t_s"].size:
+            lo, mid, hi = u["seat_band"]
+            seat_nom = (np.interp(u["t_s"], nom["t_s"], nom["seat_m"]) if not nom["error"]
+                        else np.full(u["t_s"].size, np.nan))
+            write_csv(out / "uncertainty_bands.csv", columns={
+                "time_s": u["t_s"], "seat_p2_5_m": lo, "seat_p50_m": mid, "seat_p97_5_m": hi,
+                "seat_nominal_m": seat_nom})
+            plot_stroke_bands(u, self.spec, out / "uncertainty.png")
+        write_csv(out / "uncertainty_draws.csv",
+                  [{"draw": i, "error": d["error"], "target_met": d.get("target_met"),
+                    **{k: d.get("metrics", {}).get(k) for k in STROKE_DRAW_METRICS}}
+                   for i, d in enumerate(u["draws"])])
 
 
 def run_stroke_study(study, progress: bool = False) -> StrokeStudyResult:

@@ -618,8 +618,13 @@ class StrokeStudy:
     arm_weight: float = 10.0
     max_iter: int = 1000
     codegen: Literal["off", "on", "cached", "auto"] = "auto"
+    #: N > 0 (an identified subject): also replay the optimal stroke on N draws of the
+    #: subject from its params.json covariance (:mod:`fesmsk.studies.stroke_uncertainty`)
+    uncertainty_draws: int = 0
+    uncertainty_seed: int = 0
 
     def __post_init__(self):
+        _check_uncertainty(self)
         check_range("stroke_rate_spm", self.stroke_rate_spm, 5.0, 40.0, "strokes/min")
         check_range("seat_travel_m", self.seat_travel_m, 0.05, 0.5, "m")
         check_range("stim_frequency_hz", self.stim_frequency_hz, 10.0, 100.0, "Hz")
@@ -630,9 +635,18 @@ class StrokeStudy:
         check_range("duration_s", self.duration_s, period - 0.5 / self.stim_frequency_hz,
                     3600.0, "s (at least one stroke)")
 
-    def run(self, progress: bool = False):
+    def run(self, progress: bool = False, workers=None, scheduler=None):
+        """Solve (a failed solve raises SolverError with IPOPT's status); with
+        ``uncertainty_draws`` the optimum is also replayed on the draws (``workers`` / a
+        Dask ``scheduler``)."""
         from fesmsk.studies.rowing_run import run_stroke_study  # noqa: PLC0415
-        return run_stroke_study(self, progress=progress)
+        res = run_stroke_study(self, progress=progress)
+        if self.uncertainty_draws:
+            from fesmsk.studies.stroke_uncertainty import propagate_stroke  # noqa: PLC0415
+            res.uncertainty = propagate_stroke(self, res, self.uncertainty_draws,
+                                               self.uncertainty_seed, workers, scheduler,
+                                               progress)
+        return res
 
 
 @spec_type("tuning-study")

@@ -269,13 +269,14 @@ def reference_table(tasks) -> tuple[list, dict]:
     keys, by_train = [], {}
     for t in tasks:
         mine = []
+        # a rowing task (a RowingRun or a StrokeStudy among its arguments) builds rowing plants
+        kind = RowingPlantSpec if any(type(a).__name__.startswith(("Rowing", "Stroke"))
+                                      for a in t) else CyclingPlantSpec
         for a in t:
             ident = a if isinstance(a, IdentifiedSubject) else getattr(
                 getattr(a, "subject", None), "identified", None)
             if not isinstance(ident, IdentifiedSubject):
                 continue
-            kind = RowingPlantSpec if type(a).__name__.startswith("Rowing") else \
-                CyclingPlantSpec
             train = (float(kind.reference_frequency_hz), float(kind.reference_pulse_width_s))
             try:
                 ms = identified_muscles(ident)

@@ -96,3 +96,51 @@ def plot_seat_draws(uncertainty: dict, nominal, path):
         ax.set_ylabel("draws")
         ax.legend(fontsize=8)
     return write_png(fig, path, dpi=110)
+
+
+def plot_stroke_bands(uncertainty: dict, study, path):
+    """The optimal stroke replayed on the draws: the seat's 2.5–97.5 % band and median over
+    the replayed strokes with the nominal subject's replay and the target travel (above),
+    and each draw's stroke travel per stroke (below), against the ±5 % tolerance."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from fesmsk.io.atomic import write_png
+    from fesmsk.ocp.predictive.rowing import TRAVEL_TOLERANCE_REL
+
+    u, summ = uncertainty, uncertainty["summary"]
+    nom = u["nominal"]
+    fig, axes = plt.subplots(2, 1, figsize=(9, 7.5), constrained_layout=True)
+    ax = axes[0]
+    lo, mid, hi = u["seat_band"]
+    ax.fill_between(u["t_s"], lo, hi, color="tab:blue", alpha=0.25, lw=0,
+                    label="95 % band of the draws")
+    ax.plot(u["t_s"], mid, color="tab:blue", lw=1, label="median of the draws")
+    if not nom["error"]:
+        ax.plot(nom["t_s"], nom["seat_m"], "k", lw=0.6, label="nominal subject")
+    p = summ["probability_target_met"]
+    ax.set_title(f"optimal stroke replayed open loop on {summ['draws']} draws (seed "
+                 f"{summ['seed']}); P(target met) = {'n/a' if p is None else f'{p:.2f}'}",
+                 fontsize=10)
+    ax.set_ylabel("seat position (m)")
+    ax.set_xlabel("time (s)")
+    ax.legend(fontsize=8, loc="upper right")
+    ax = axes[1]
+    ok = [d for d in u["draws"] if not d["error"]]
+    tr = np.array([d["travel_m"] for d in ok]) if ok else np.zeros((0, 0))
+    x = study.seat_travel_m
+    for k in range(tr.shape[1] if tr.size else 0):
+        ax.plot(np.full(tr.shape[0], k + 1) + 0.15 * (np.random.default_rng(k).random(
+            tr.shape[0]) - 0.5), tr[:, k], ".", color="tab:blue", ms=4,
+            label="draws" if k == 0 else None)
+    if not nom["error"]:
+        ax.plot(np.arange(1, len(nom["travel_m"]) + 1), nom["travel_m"], "k+", ms=12, mew=2,
+                label="nominal subject")
+    ax.axhspan(x * (1 - TRAVEL_TOLERANCE_REL), x * (1 + TRAVEL_TOLERANCE_REL), color="g",
+               alpha=0.12, label=f"target {x:g} m ± {100 * TRAVEL_TOLERANCE_REL:g} %")
+    ax.set_xlabel("replayed stroke")
+    ax.set_ylabel("seat travel of the stroke (m)")
+    ax.legend(fontsize=8)
+    return write_png(fig, path, dpi=110)

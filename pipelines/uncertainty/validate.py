@@ -33,6 +33,7 @@ OCP's transcription (shooting by default here).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import sys
@@ -53,34 +54,57 @@ def main(argv=None) -> int:
     ap.add_argument("--noise-nm", type=float, default=0.05)
     ap.add_argument("--robust", type=int, default=0, metavar="K",
                     help="also the robust pattern over K scenarios, replayed on the truth")
+    ap.add_argument("--target-capacity", type=float, default=None, metavar="F",
+                    help="each subject's own target: F times the largest mean cadence its "
+                         "identified model reaches from the rolling start --cadence-rad-s "
+                         "(fesmsk.studies.robust.reachable_mean_cadence); default: the "
+                         "target --cadence-rad-s for every subject")
     ap.add_argument("--method", choices=("collocation", "shooting"), default="shooting")
-    ap.add_argument("--reuse", default=None, metavar="DIR",
-                    help="a folder with data/ and out/ of earlier synthetic subjects and "
-                         "their identification (skips both; --subjects takes the first)")
+    ap.add_argument("--out", default=None, metavar="DIR",
+                    help="keep the synthetic subjects (DIR/data), their identification "
+                         "(DIR/out) and the rows (DIR/rows_<case>.jsonl, one per subject as "
+                         "it finishes); rerun with the same DIR to resume: nothing finished "
+                         "is redone (default: a temporary folder)")
     args = ap.parse_args(argv)
 
     from fesmsk.ocp.identification.batch import run_batch
     from fesmsk.ocp.identification.synthetic import synthesize, truth_as_identification
     from fesmsk.studies.specs import IdentifiedSubject, PredictiveStudy, SubjectSpec
+    from fesmsk.studies.robust import reachable_mean_cadence
     from fesmsk.studies.uncertainty import replay_pattern
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        root = Path(tmp) if args.reuse is None else Path(args.reuse)
-        if args.reuse is None:
+        root = Path(tmp) if args.out is None else Path(args.out)
+        if not (root / "data").is_dir():
             synthesize(root / "data", args.subjects, args.seed, noise_Nm=args.noise_nm,
                        protocol="coelho2025+frequency")
-            ident_rows = run_batch([root / "data"], root / "out", workers=args.workers,
-                                   progress=False, plot=False)
-        else:
-            ident_rows = [{"subject": d.name, "status": "ok" if (d / "params.json").exists()
-                           else "failed", "error": "", "reason": "no params.json"}
-                          for d in sorted((root / "out").iterdir()) if d.is_dir()]
-            ident_rows = ident_rows[:args.subjects]
+        elif len([d for d in (root / "data").iterdir() if d.is_dir()]) < args.subjects:
+            raise SystemExit(f"{root / 'data'} has fewer than {args.subjects} subjects")
+        dirs = sorted(d for d in (root / "data").iterdir() if d.is_dir())[:args.subjects]
+        # identify (a subject identified by an earlier run with the same data is skipped)
+        ident_rows = run_batch(dirs, root / "out", workers=args.workers, progress=False,
+                               plot=False)
+        case = (f"d{args.duration_s:g}_c{args.cadence_rad_s:g}_n{args.draws}_k{args.robust}_"
+                f"{args.method}")
+        log = root / f"rows_{case}.jsonl"
+        done = {}
+        if args.out is not None and log.is_file():
+            done = {r["subject"]: r for r in map(json.loads, log.read_text().splitlines())}
+
+        def keep(row):
+            rows.append(row)
+            if args.out is not None:      # one line per finished subject (resumable)
+                with log.open("a") as fh:
+                    fh.write(json.dumps(row, default=float) + "\n")
         for r in ident_rows:
             sid = r["subject"]
+            if sid in done:
+                rows.append(done[sid])
+                print(f"{sid}: kept from {log.name}", flush=True)
+                continue
             if r["status"] == "failed":
-                rows.append({"subject": sid, "error": r["error"] or r["reason"]})
+                keep({"subject": sid, "error": r["error"] or r["reason"]})
                 continue
             path = root / "out" / sid / "params.json"
             doc = json.loads(path.read_text())
@@ -90,10 +114,15 @@ def main(argv=None) -> int:
                 doc, str(path))), duration_s=args.duration_s, cadence_rad_s=args.cadence_rad_s,
                 method=args.method, uncertainty_draws=args.draws,
                 uncertainty_seed=int(sid[1:]), robust_draws=args.robust)
+            reach = math.nan
             try:
+                if args.target_capacity is not None:
+                    reach = reachable_mean_cadence(study)
+                    study = dataclasses.replace(study, initial_cadence_rad_s=args.cadence_rad_s,
+                                                cadence_rad_s=args.target_capacity * reach)
                 res = study.run(workers=args.workers)
             except Exception as exc:          # noqa: BLE001  (a row, not a lost study)
-                rows.append({"subject": sid, "error": f"{type(exc).__name__}: {exc}"})
+                keep({"subject": sid, "error": f"{type(exc).__name__}: {exc}"})
                 continue
             sol, plant = res.result.solution, res.plant
             N = sol.U.shape[0]
@@ -102,7 +131,8 @@ def main(argv=None) -> int:
                                  float(sol.states["crank"][0]),
                                  float(sol.states["crank_dot"][0]))
             u = res.uncertainty["summary"] if res.uncertainty else None
-            row = {"subject": sid, "error": tru["error"],
+            row = {"subject": sid, "error": tru["error"], "target_rad_s": study.cadence_rad_s,
+                   "reachable_mean_cadence_rad_s": reach,
                    "target_met_truth": tru.get("target_met"),
                    "p_target_met": u["probability_target_met"] if u else math.nan}
             if res.robust:
@@ -116,6 +146,11 @@ def main(argv=None) -> int:
                             "robust_p_target_met": fd.get("probability_target_met_robust",
                                                           math.nan),
                             "price_of_robustness_rel": rb["price_of_robustness_rel"],
+                            "robust_status": rb["status"], "robust_iterations": rb["iterations"],
+                            "robust_wall_s": rb["wall_time_s"],
+                            "nominal_mean_cadence_identified": rb["nominal_mean_cadence_rad_s"],
+                            "nominal_mean_cadence_truth": tru.get("mean_cadence_rad_s",
+                                                                  math.nan),
                             "error": row["error"] or rt["error"]})
                 print(f"{sid}: robust ({rb['status']}, {rb['iterations']} it., "
                       f"{rb['wall_time_s']:.1f} s): cadence on truth "
@@ -123,7 +158,7 @@ def main(argv=None) -> int:
                       f"{row['robust_target_met_truth']}, P(met) {row['robust_p_target_met']:.2f}"
                       f", price {100 * rb['price_of_robustness_rel']:+.2f} %", flush=True)
             if u is None:
-                rows.append(row)
+                keep(row)
                 print(f"{sid}: nominal cadence on truth {tru.get('mean_cadence_rad_s'):.4f}, "
                       f"met {row['target_met_truth']}", flush=True)
                 continue
@@ -132,7 +167,7 @@ def main(argv=None) -> int:
                 v = tru.get(k, math.nan)
                 row.update({f"{k}_low": m["low"], f"{k}_high": m["high"], f"{k}_truth": v,
                             f"{k}_inside": bool(m["low"] <= v <= m["high"])})
-            rows.append(row)
+            keep(row)
             print(f"{sid}: cadence {row['mean_cadence_rad_s_truth']:.4f} in "
                   f"[{row['mean_cadence_rad_s_low']:.4f}, {row['mean_cadence_rad_s_high']:.4f}]"
                   f" {row['mean_cadence_rad_s_inside']}; power "

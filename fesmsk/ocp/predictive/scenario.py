@@ -47,7 +47,7 @@ from fesmsk.ocp.predictive.transcription import (
     goal_terms,
 )
 
-__all__ = ["ScenarioSolution", "solve_scenarios", "template_of"]
+__all__ = ["ScenarioSolution", "WarmStart", "solve_scenarios", "template_of"]
 
 
 @dataclass(frozen=True)
@@ -65,6 +65,30 @@ class ScenarioSolution:
     build_time_s: float
     mean_cadence_rad_s: tuple = ()
     codegen: str = "off"
+    w: np.ndarray | None = None            # IPOPT's primal and dual solution, (P, X_1, Z_1, ...)
+    lam_g: np.ndarray | None = None
+    lam_x: np.ndarray | None = None
+
+    def as_warm_start(self, nx: int, n_intervals: int) -> "WarmStart":
+        """This single-scenario solution in the nominal transcription's layout (X, P, Z):
+        a ``warm_start`` for :func:`solve_scenarios` (its input rows are the template's
+        scale: pass ``warm_input_scale=None``)."""
+        if len(self.X) != 1 or self.w is None:
+            raise InputError("warm_start", len(self.X), "a solved single-scenario problem")
+        nX, nP = nx * (n_intervals + 1), self.U.size
+        perm = lambda v: np.concatenate([v[nP:nP + nX], v[:nP], v[nP + nX:]])  # noqa: E731
+        return WarmStart(U=self.U, w=perm(self.w), lam_w=perm(self.lam_x), lam_g=self.lam_g)
+
+
+@dataclass(frozen=True)
+class WarmStart:
+    """A primal-dual start for :func:`solve_scenarios` in the nominal layout (X, P, Z), like
+    :class:`~.solve.Solution`'s ``w``, ``lam_w``, ``lam_g``; ``U`` the physical controls."""
+
+    U: np.ndarray
+    w: np.ndarray
+    lam_w: np.ndarray
+    lam_g: np.ndarray
 
 
 class _ThetaPlant:
@@ -345,4 +369,5 @@ def solve_scenarios(formulations, method, mean_cadence_bounds=None, coordinate: 
     iq = p0.state_index(coordinate)
     means = tuple(float((X[-1, iq] - X[0, iq]) / f0.duration_s) for X in Xs)
     return ScenarioSolution(U, Xs, float(sol["f"]), status, iters, wall, build, means,
-                            mode + (" (compiled C)" if fi["compiled"] else ""))
+                            mode + (" (compiled C)" if fi["compiled"] else ""), x,
+                            np.asarray(sol["lam_g"]).ravel(), np.asarray(sol["lam_x"]).ravel())
