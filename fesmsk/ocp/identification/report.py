@@ -197,7 +197,13 @@ def fit_figure(subject_id: str, results: dict, truth: dict | None = None):
 
     n = len(results)
     n_col = 4 if any(r.isokinetic for r in results.values()) else 3
-    fig = Figure(figsize=(4.7 * n_col, 3.8 * n), layout="constrained")
+    W, H = 4.7 * n_col, 3.8 * n
+    fig = Figure(figsize=(W, H))
+    # a fixed layout (margins in inches for two-line titles and the axis labels) instead of
+    # matplotlib's constrained layout: the same picture here, and constrained layout's extra
+    # drawing pass was ~25 % of a subject's plot (~0.4 s of ~1.6 s), on every subject
+    fig.subplots_adjust(left=0.8 / W, right=1 - 0.12 / W, bottom=0.5 / H, top=1 - 0.52 / H,
+                        wspace=0.28, hspace=0.42)
     axes = fig.subplots(n, n_col, squeeze=False)
     for row, (m, r) in enumerate(results.items()):
         ax1, ax2, ax3 = axes[row][:3]
