@@ -130,13 +130,12 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     start, start_scale, bounded = warm, nominal.plant.input_scale, None
     if not bounds_c[0] <= nominal_mean <= bounds_c[1]:
         # the nominal optimum is outside the scenarios' cadence bound (its effort weight
-        # settles it below the target): the start of K scenarios would be far from
-        # feasible, and IPOPT, warm-started near the nominal's duals, crawls (S004 of the
-        # truth validation: 0.49 rad/s below the bound, steps of 1e-3 for minutes). First
-        # the nominal subject alone with the bound — one scenario, a small problem — and
-        # its primal-dual optimum starts the K scenarios
-        # (a cold dual start: the nominal's multipliers, with the bound's at 0, and a small
-        # barrier parameter stalled IPOPT in restoration)
+        # settles it below the target): K scenarios started there are far from feasible,
+        # and IPOPT warm-started with the nominal's duals crawled (S004 of the truth
+        # validation: 0.49 rad/s below the bound, steps of 1e-3 for minutes). First the
+        # nominal subject alone with the bound (one scenario: small), from the nominal's
+        # primal values with cold duals (warm duals, the bound's at 0, stalled IPOPT in
+        # restoration too); its primal-dual optimum starts the K scenarios
         tb = time.perf_counter()
         try:
             rs0 = solve_scenarios([f_nom], method, bounds_c, max_iter=study.max_iter,
@@ -150,8 +149,8 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
                              f"mean cadence within ±{100 * ROBUST_TOLERANCE_REL:g} % of the "
                              f"target; the identified subject reaches at most "
                              f"{reach:.3f} rad/s mean over the {f0.duration_s:g} s horizon "
-                             f"from this start (pulse widths within their bounds), so the target must be ≤ "
-                             f"{reach / (1 - ROBUST_TOLERANCE_REL):.3f} rad/s "
+                             f"from this start (pulse widths within their bounds), so the "
+                             f"target must be ≤ {reach / (1 - ROBUST_TOLERANCE_REL):.3f} rad/s "
                              f"(IPOPT: {exc.status})") from exc
         start, start_scale = rs0.as_warm_start(nominal.plant.nx, N), None
         bounded = {"status": rs0.status, "iterations": rs0.iterations,
