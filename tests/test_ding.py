@@ -239,3 +239,27 @@ def test_batched_reference_trains_equal_one_at_a_time():
     got = ding2007.train_peak_forces_N(sets, 35.0, 500e-6)
     assert got == [ding2007.train_peak_force_N.__wrapped__(p, 35.0, 500e-6) for p in sets]
     assert len(set(got)) == 4
+
+
+def test_scalar_force_path_equals_the_array_path_bitwise():
+    """The pulsed integrator's float loop for one-state systems (``rhs_scalar``) takes the
+    same IEEE operations in the same order as its array loop (``rhs`` on length-1 arrays):
+    forces, calcium and output times equal bitwise, with and without ``t_eval_s``, for
+    Ding 2007 (per-pulse widths) and Ding 2003."""
+    import dataclasses
+
+    from fesmsk.muscles.activation import ding2003 as d3
+    from fesmsk.muscles.activation import ding2007 as d7
+    from fesmsk.muscles.activation.hybrid import integrate
+    rng = np.random.default_rng(0)
+    pt = np.sort(rng.uniform(0.0, 1.0, 40))
+    pw = rng.uniform(100e-6, 600e-6, 40)
+    for system in (d7.system(pw), d3.system()):
+        assert system.rhs_scalar is not None
+        arrays = dataclasses.replace(system, rhs_scalar=None)
+        for te in (None, np.linspace(0.0, 1.2, 61)):
+            a = integrate(system, pt, 1.2, t_eval_s=te)
+            b = integrate(arrays, pt, 1.2, t_eval_s=te)
+            np.testing.assert_array_equal(a.t, b.t)
+            for k in b.states:
+                np.testing.assert_array_equal(a.states[k], b.states[k])

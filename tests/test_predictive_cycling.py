@@ -99,9 +99,16 @@ def _replay(plant, f, sol):
     return np.array(out)
 
 
-def test_forward_simulation_reproduces_ocp_trajectory(plant, collocation):
+@pytest.fixture(scope="module")
+def replayed(plant, collocation):
+    """The independent DOP853 replay of the collocation optimum (~10 s: shared by the two
+    replay tests)."""
+    return _replay(plant, *collocation)
+
+
+def test_forward_simulation_reproduces_ocp_trajectory(plant, collocation, replayed):
     f, sol = collocation
-    out = _replay(plant, f, sol)
+    out = replayed
     err_w = np.max(np.abs(out[:, 1] - sol.states["crank_dot"]))
     err_th = np.max(np.abs(out[:, 0] - sol.states["crank"]))
     err_F = max(np.max(np.abs(out[:, 2 + i] - sol.states[f"F_{m}"]))
@@ -114,14 +121,14 @@ def test_forward_simulation_reproduces_ocp_trajectory(plant, collocation):
     assert err_th < 2e-4
 
 
-def test_event_simulator_replays_the_optimum(plant, collocation):
+def test_event_simulator_replays_the_optimum(plant, collocation, replayed):
     # the forward simulator (RK4 events, widths p(ρ) delivered by PulseReplay) on the same
     # plant matches the independent DOP853 replay to its own step error
     from fesmsk.control.stimulation import PulseReplay
     from fesmsk.sim import SimulationOptions, simulate
 
     f, sol = collocation
-    out = _replay(plant, f, sol)
+    out = replayed
     widths = plant.widths_of_controls(sol.U)
     tr = simulate(plant, PulseReplay(sol.t_s[:-1], widths),
                   SimulationOptions(duration_s=f.duration_s, initial_qdot=4.4,

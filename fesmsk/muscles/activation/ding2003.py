@@ -106,7 +106,8 @@ def system(params: Ding2003Params = DING2003_DEFAULT,
             name="ding2003", slow_names=("F_N",), y0=np.zeros(1),
             rhs=lambda y, c, k: np.array([force_rhs(y[0], c, p.a_N_per_s, p.tau1_s,
                                                     p.tau2_s, p.km)]),
-            r0=lambda y: p.r0, tauc_s=p.tauc_s)
+            r0=lambda y: p.r0, tauc_s=p.tauc_s,
+            rhs_scalar=lambda F, c, k: force_rhs(F, c, p.a_N_per_s, p.tau1_s, p.tau2_s, p.km))
 
     def rhs(y, c, k):
         F, A, tau1, km = y

@@ -265,7 +265,9 @@ def system(pulse_widths_s, params: Ding2007Params = DING2007_DEFAULT,
             name="ding2007", slow_names=("F_N",), y0=np.zeros(1),
             rhs=lambda y, c, k: np.array([force_rhs(y[0], c, amp[k] if k >= 0 else 0.0,
                                                     p.tau1_s, p.tau2_s, p.km)]),
-            r0=lambda y: p.r0, tauc_s=p.tauc_s)
+            r0=lambda y: p.r0, tauc_s=p.tauc_s,
+            rhs_scalar=lambda F, c, k: force_rhs(F, c, amp[k] if k >= 0 else 0.0,
+                                                 p.tau1_s, p.tau2_s, p.km))
 
     def rhs(y, c, k):
         F, A, tau1, km = y

@@ -53,6 +53,11 @@ class PulsedSystem:
     rhs: Callable
     r0: Callable
     tauc_s: float
+    #: for a one-state system (the force alone): the same dF/dt on floats,
+    #: ``rhs_scalar(F, c, k) -> float``; :func:`integrate` then steps in Python floats
+    #: (the same IEEE operations in the same order as ``rhs`` on length-1 arrays: equal
+    #: results bitwise, ~4× faster without numpy's per-call array overhead)
+    rhs_scalar: Callable | None = None
 
 
 def integrate(system: PulsedSystem, pulse_times_s, t_end_s: float, *, max_step_s: float = 2.5e-4,
@@ -107,6 +112,20 @@ def integrate(system: PulsedSystem, pulse_times_s, t_end_s: float, *, max_step_s
             e_nodes, c_nodes = calcium_between_pulses(e0, c0, np.arange(2 * n + 1) * (0.5 * h),
                                                       tauc)
             c_nodes, e_nodes = c_nodes.tolist(), e_nodes.tolist()
+        if calcium == "exact" and system.rhs_scalar is not None and y.size == 1:
+            f, F = system.rhs_scalar, float(y[0])
+            for s in range(n):   # the loop below on floats (same operations, same order)
+                cm = c_nodes[2 * s + 1]
+                k1 = f(F, c_nodes[2 * s], k)
+                k2 = f(F + 0.5 * h * k1, cm, k)
+                k3 = f(F + 0.5 * h * k2, cm, k)
+                k4 = f(F + h * k3, c_nodes[2 * s + 2], k)
+                F = F + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+                if te is None and s < n - 1:
+                    e, c, y = e_nodes[2 * s + 2], c_nodes[2 * s + 2], np.array([F])
+                    record(t0 + s * h + h)
+            e, c, y = e_nodes[2 * n], c_nodes[2 * n], np.array([F])
+            continue
         for s in range(n):
             ta = t0 + s * h
             if calcium == "exact":
