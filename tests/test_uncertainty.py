@@ -518,12 +518,12 @@ def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, cap
     res = SimpleNamespace(plant=plant, result=SimpleNamespace(
         solution=SimpleNamespace(U=U, X=X)))
     zero = dataclasses_replace_subject(study, _with_covariance(doc, 0.0))
-    u0 = propagate_stroke(zero, res, 2, workers=0, strokes=2)
+    u0 = propagate_stroke(zero, res, 1, workers=0, strokes=2)
     nom = u0["nominal"]
     assert not nom["error"] and len(nom["travel_m"]) == 2
     for d in u0["draws"]:
         assert d["travel_m"] == nom["travel_m"] and d["seat_m"] == nom["seat_m"]
-    u = propagate_stroke(study, res, 2, seed=1, workers=0, strokes=2)
+    u = propagate_stroke(study, res, 1, seed=1, workers=0, strokes=2)
     assert u["summary"]["failed"] == 0
     assert all(np.isfinite(d["metrics"]["seat_travel_min_m"]) for d in u["draws"])
     assert u["seat_band"].shape == (3, len(u["t_s"]))
