@@ -86,7 +86,8 @@ def main(argv=None) -> int:
         ident_rows = run_batch(dirs, root / "out", workers=args.workers, progress=False,
                                plot=False)
         case = (f"d{args.duration_s:g}_c{args.cadence_rad_s:g}_n{args.draws}_k{args.robust}_"
-                f"{args.method}")
+                f"{args.method}" + ("" if args.target_capacity is None
+                                    else f"_f{args.target_capacity:g}"))
         log = root / f"rows_{case}.jsonl"
         done = {}
         if args.out is not None and log.is_file():
