@@ -26,3 +26,20 @@ def identified(tmp_path_factory):
     row = identify_one(str(src), str(out), plot=False)
     assert row["status"] == "ok", row["error"]
     return src, out / "S001" / "params.json"
+
+
+#: test files with the longest total run time, heaviest first (the fresh-clone run's
+#: --durations, 2026-12-24). With ``--dist loadfile --no-loadscope-reorder`` (pyproject's
+#: addopts) xdist hands out whole files in collection order (its default reorders them by
+#: their number of tests); starting the long ones first keeps one worker from finishing a
+#: 2-min file alone at the end (longest-processing-time-first scheduling). Order-independent
+#: tests only change when they run.
+HEAVY_FIRST = ("test_population.py", "test_readme_commands.py", "test_specs.py",
+               "test_rowing_ocp.py", "test_identify_lifecycle.py",
+               "test_identification_recovery.py", "test_identification_quality.py",
+               "test_uncertainty.py", "test_control_chain.py", "test_batch_identification.py")
+
+
+def pytest_collection_modifyitems(session, config, items):
+    rank = {name: i for i, name in enumerate(HEAVY_FIRST)}
+    items.sort(key=lambda it: rank.get(it.path.name, len(HEAVY_FIRST)))   # stable
