@@ -495,7 +495,8 @@ def test_stroke_replay_metrics_of_an_analytic_stroke():
         "target_met"]
 
 
-def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, capsys):
+def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, capsys,
+                                                                 tmp_path):
     """A stroke pattern (the PD tracking law's simulated pulses on the identified rowing
     plant, no arm pull) replayed on draws: with Σ = 0 every draw is the nominal subject's
     replay exactly; drawn subjects give finite per-stroke metrics. ``optimise --ergometer
@@ -527,6 +528,9 @@ def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, cap
     assert u["summary"]["failed"] == 0
     assert all(np.isfinite(d["metrics"]["seat_travel_min_m"]) for d in u["draws"])
     assert u["seat_band"].shape == (3, len(u["t_s"]))
+    from fesmsk.viz.uncertainty_plots import plot_stroke_bands
+    plot_stroke_bands(u, study, tmp_path / "uncertainty.png")     # the command's figure
+    assert (tmp_path / "uncertainty.png").stat().st_size > 10_000
     assert main(["optimise", "--ergometer", "rowing", "--height-m", "1.8", "--mass-kg", "75",
                  "--sex", "male", "--uncertainty", "2", "--duration-s", "3",
                  "--out", "unused"]) == 2

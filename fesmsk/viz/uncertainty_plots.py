@@ -140,6 +140,8 @@ def plot_stroke_bands(uncertainty: dict, study, path):
                 label="nominal subject")
     ax.axhspan(x * (1 - TRAVEL_TOLERANCE_REL), x * (1 + TRAVEL_TOLERANCE_REL), color="g",
                alpha=0.12, label=f"target {x:g} m ± {100 * TRAVEL_TOLERANCE_REL:g} %")
+    n = tr.shape[1] if tr.size else len(nom.get("travel_m", []))
+    ax.set_xticks(range(1, n + 1))
     ax.set_xlabel("replayed stroke")
     ax.set_ylabel("seat travel of the stroke (m)")
     ax.legend(fontsize=8)
