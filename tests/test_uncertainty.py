@@ -518,7 +518,7 @@ def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, cap
     assert U.shape == (N, len(plant.muscles) + 1)
     res = SimpleNamespace(plant=plant, result=SimpleNamespace(
         solution=SimpleNamespace(U=U, X=X)))
-    zero = dataclasses_replace_subject(study, _with_covariance(doc, 0.0))
+    zero = _with_subject(study, _with_covariance(doc, 0.0))
     u0 = propagate_stroke(zero, res, 1, workers=0, strokes=2)
     nom = u0["nominal"]
     assert not nom["error"] and len(nom["travel_m"]) == 2
@@ -537,7 +537,8 @@ def test_stroke_pattern_on_draws_zero_covariance_and_cli_refusal(identified, cap
     assert "uncertainty_draws" in capsys.readouterr().err
 
 
-def dataclasses_replace_subject(study, doc):
+def _with_subject(study, doc):
+    """``study`` on the identification document ``doc``."""
     import dataclasses
 
     from fesmsk.studies.specs import SubjectSpec

@@ -108,7 +108,6 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
     token = SHARED_DING_TEMPLATES.set(True)        # every draw from the subject's template
     try:
         fs = [formulation(s) for s in subjects]
-        f_nom = formulation(study.subject.identified)
     finally:
         SHARED_DING_TEMPLATES.reset(token)
     plants_s = time.perf_counter() - t0
@@ -137,6 +136,11 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
         # primal values with cold duals (warm duals, the bound's at 0, stalled IPOPT in
         # restoration too); its primal-dual optimum starts the K scenarios
         tb = time.perf_counter()
+        token = SHARED_DING_TEMPLATES.set(True)    # the nominal subject from the template too
+        try:
+            f_nom = formulation(study.subject.identified)
+        finally:
+            SHARED_DING_TEMPLATES.reset(token)
         try:
             rs0 = solve_scenarios([f_nom], method, bounds_c, max_iter=study.max_iter,
                                   codegen=study.codegen, warm_start=warm, hessian="exact",
@@ -144,7 +148,7 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
         except SolverError as exc:
             if exc.status != "Infeasible_Problem_Detected":
                 raise
-            reach = reachable_mean_cadence(study)
+            reach = reachable_mean_cadence(study, nominal.plant)
             raise InputError("cadence_rad_s", c, f"a robust pattern needs every scenario's "
                              f"mean cadence within ±{100 * ROBUST_TOLERANCE_REL:g} % of the "
                              f"target; the identified subject reaches at most "
@@ -152,7 +156,7 @@ def robust_pattern(study, nominal, k: int, seed: int = 0, progress: bool = False
                              f"from this start (pulse widths within their bounds), so the "
                              f"target must be ≤ {reach / (1 - ROBUST_TOLERANCE_REL):.3f} rad/s "
                              f"(IPOPT: {exc.status})") from exc
-        start, start_scale = rs0.as_warm_start(nominal.plant.nx, N), None
+        start, start_scale = rs0.as_warm_start(), None
         bounded = {"status": rs0.status, "iterations": rs0.iterations,
                    "wall_time_s": time.perf_counter() - tb}
     rs = solve_scenarios(fs, method, bounds_c, max_iter=study.max_iter,

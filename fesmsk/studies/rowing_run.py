@@ -203,11 +203,8 @@ class RowingResult:
             summary["uncertainty"] = self.uncertainty["summary"]
             u = self.uncertainty
             if u["t_s"].size:
-                lo, mid, hi = u["seat_band"]
-                write_csv(out / "uncertainty_bands.csv", columns={
-                    "time_s": u["t_s"], "seat_p2_5_m": lo, "seat_p50_m": mid,
-                    "seat_p97_5_m": hi,
-                    "seat_nominal_m": np.interp(u["t_s"], traj.t_s, traj.states["seat"])})
+                write_seat_band(out / "uncertainty_bands.csv", u, np.interp(
+                    u["t_s"], traj.t_s, traj.states["seat"]))
             write_csv(out / "uncertainty_draws.csv",
                       [{"draw": i, "error": d["error"],
                         **{k: d.get("metrics", {}).get(k) for k in ROWING_DRAW_METRICS}}
@@ -376,17 +373,24 @@ class StrokeStudyResult:
         u = self.uncertainty
         nom = u["nominal"]
         if u["t_s"].size:
-            lo, mid, hi = u["seat_band"]
-            seat_nom = (np.interp(u["t_s"], nom["t_s"], nom["seat_m"]) if not nom["error"]
-                        else np.full(u["t_s"].size, np.nan))
-            write_csv(out / "uncertainty_bands.csv", columns={
-                "time_s": u["t_s"], "seat_p2_5_m": lo, "seat_p50_m": mid, "seat_p97_5_m": hi,
-                "seat_nominal_m": seat_nom})
+            write_seat_band(out / "uncertainty_bands.csv", u, np.interp(
+                u["t_s"], nom["t_s"], nom["seat_m"]) if not nom["error"]
+                else np.full(u["t_s"].size, np.nan))
             plot_stroke_bands(u, self.spec, out / "uncertainty.png")
         write_csv(out / "uncertainty_draws.csv",
                   [{"draw": i, "error": d["error"], "target_met": d.get("target_met"),
                     **{k: d.get("metrics", {}).get(k) for k in STROKE_DRAW_METRICS}}
                    for i, d in enumerate(u["draws"])])
+
+
+def write_seat_band(path, uncertainty: dict, seat_nominal_m) -> None:
+    """uncertainty_bands.csv of a rowing propagation: the seat's 2.5 / 50 / 97.5 % over the
+    draws at ``uncertainty['t_s']`` and the nominal subject's seat there."""
+    from fesmsk.io.atomic import write_csv  # noqa: PLC0415
+    lo, mid, hi = uncertainty["seat_band"]
+    write_csv(path, columns={"time_s": uncertainty["t_s"], "seat_p2_5_m": lo,
+                             "seat_p50_m": mid, "seat_p97_5_m": hi,
+                             "seat_nominal_m": seat_nominal_m})
 
 
 def run_stroke_study(study, progress: bool = False) -> StrokeStudyResult:

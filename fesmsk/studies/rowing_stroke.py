@@ -27,7 +27,7 @@ from fesmsk.ocp.predictive.rowing import solve_stroke as _solve
 
 __all__ = ["OCP_SMOOTHING", "ocp_spec_kwargs", "stroke_ocp_plant", "simulation_guess",
            "tracking_guess", "stroke_guess", "build_stroke_problem", "solve_stroke",
-           "replay_stroke", "GUESS_KINDS"]
+           "replay_stroke", "replay_pulses", "GUESS_KINDS"]
 
 #: OCP-only softening of the ergometer's contact elements (fesmsk.ocp.predictive.rowing)
 OCP_SMOOTHING = {"stop_stiffness_N_per_m2": 2e6, "clutch_gain_Nms": 0.1,
@@ -176,20 +176,29 @@ def replay_stroke(plant, f, sol, strokes: int = 2, max_step_s: float = 5e-4):
     every interval, repeated ``strokes`` times, every muscle pulsed at every interval, the
     arm force held per interval, from the optimum's x(0). Returns the Trajectory sampled at
     the pulse instants."""
+    nm = len(plant.muscles)
+    return replay_pulses(plant, plant.widths_of_controls(sol.U[:, :nm]), sol.U[:, nm:],
+                         sol.X[0], f.interval_s, f.meta["frequency_hz"], strokes, max_step_s)
+
+
+def replay_pulses(plant, widths_s, arm_N, x0, interval_s: float, frequency_hz: float,
+                  strokes: int = 2, max_step_s: float = 5e-4):
+    """One stroke's pulse widths ``widths_s`` (N, n_muscles) and arm force ``arm_N`` (N, 1),
+    one row per interval of ``interval_s``, repeated ``strokes`` times on ``plant`` from the
+    state ``x0`` (:func:`replay_stroke`; the optimum's pulses on drawn subjects,
+    :mod:`fesmsk.studies.stroke_uncertainty`). Returns the Trajectory at the pulse instants."""
     from fesmsk.control.stimulation import PulseInputReplay  # noqa: PLC0415
     from fesmsk.sim import SimulationOptions, simulate  # noqa: PLC0415
 
     n = int(strokes)
     if n < 1:
         raise InputError("strokes", strokes, "must be >= 1")
-    N, h = f.n_intervals, f.interval_s
-    nm = len(plant.muscles)
-    widths = np.tile(plant.widths_of_controls(sol.U[:, :nm]), (n, 1))
-    arm = np.tile(sol.U[:, nm:], (n, 1))
-    times = h * np.arange(n * N)
-    prog = PulseInputReplay(times, widths, arm, ts_s=h)
-    opts = SimulationOptions(duration_s=n * N * h, frequency_hz=f.meta["frequency_hz"],
-                             initial_q=None, initial_state=tuple(sol.X[0]),
+    widths, arm = np.asarray(widths_s, float), np.asarray(arm_N, float)
+    N, h = widths.shape[0], float(interval_s)
+    prog = PulseInputReplay(h * np.arange(n * N), np.tile(widths, (n, 1)),
+                            np.tile(arm, (n, 1)), ts_s=h)
+    opts = SimulationOptions(duration_s=n * N * h, frequency_hz=frequency_hz,
+                             initial_q=None, initial_state=tuple(np.asarray(x0, float)),
                              max_step_s=max_step_s, output_dt_s=h)
     return simulate(plant, prog, opts)
 

@@ -68,23 +68,17 @@ def replay_stroke_draw(study, identified, widths_s, arm_N, x0, strokes: int) -> 
     (N, 1), repeated ``strokes`` times from the state ``x0``, on the OCP plant of ``study``'s
     subject replaced by ``identified`` (None: the nominal subject). A pool task: the
     metrics (:func:`stroke_replay_metrics`) and the seat trace at the pulse instants."""
-    from fesmsk.control.stimulation import PulseInputReplay  # noqa: PLC0415
     from fesmsk.errors import FesmskError  # noqa: PLC0415
-    from fesmsk.sim import SimulationOptions, simulate  # noqa: PLC0415
     from fesmsk.studies.rowing_run import rowing_run_plant  # noqa: PLC0415
+    from fesmsk.studies.rowing_stroke import replay_pulses  # noqa: PLC0415
 
     subject = study.subject if identified is None else dataclasses.replace(
         study.subject, identified=identified)
-    widths, arm = np.asarray(widths_s, float), np.asarray(arm_N, float)
-    N = widths.shape[0]
+    N = np.asarray(widths_s).shape[0]
     h = 1.0 / study.stim_frequency_hz
     try:
         plant, _, _ = rowing_run_plant(subject, study.ergometer, ocp=True)
-        prog = PulseInputReplay(h * np.arange(strokes * N), np.tile(widths, (strokes, 1)),
-                                np.tile(arm, (strokes, 1)), ts_s=h)
-        tr = simulate(plant, prog, SimulationOptions(
-            duration_s=strokes * N * h, frequency_hz=study.stim_frequency_hz, initial_q=None,
-            initial_state=tuple(np.asarray(x0, float)), max_step_s=5e-4, output_dt_s=h))
+        tr = replay_pulses(plant, widths_s, arm_N, x0, h, study.stim_frequency_hz, strokes)
     except FesmskError as exc:
         return {"error": str(exc) or type(exc).__name__}
     out = stroke_replay_metrics(tr.t_s, tr.states["seat"], tr.states["work_J"],

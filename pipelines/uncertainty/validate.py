@@ -71,7 +71,7 @@ def main(argv=None) -> int:
     from fesmsk.ocp.identification.synthetic import synthesize, truth_as_identification
     from fesmsk.studies.specs import IdentifiedSubject, PredictiveStudy, SubjectSpec
     from fesmsk.studies.robust import reachable_mean_cadence
-    from fesmsk.studies.uncertainty import replay_pattern
+    from fesmsk.studies.uncertainty import pattern_of, replay_pattern
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -125,12 +125,8 @@ def main(argv=None) -> int:
             except Exception as exc:          # noqa: BLE001  (a row, not a lost study)
                 keep({"subject": sid, "error": f"{type(exc).__name__}: {exc}"})
                 continue
-            sol, plant = res.result.solution, res.plant
-            N = sol.U.shape[0]
-            tru = replay_pattern(study, truth, np.arange(N) / study.frequency_hz,
-                                 plant.widths_of_controls(sol.U),
-                                 float(sol.states["crank"][0]),
-                                 float(sol.states["crank_dot"][0]))
+            times, widths, (q0, w0) = pattern_of(res)
+            tru = replay_pattern(study, truth, times, widths, q0, w0)
             u = res.uncertainty["summary"] if res.uncertainty else None
             row = {"subject": sid, "error": tru["error"], "target_rad_s": study.cadence_rad_s,
                    "reachable_mean_cadence_rad_s": reach,

@@ -69,13 +69,13 @@ class ScenarioSolution:
     lam_g: np.ndarray | None = None
     lam_x: np.ndarray | None = None
 
-    def as_warm_start(self, nx: int, n_intervals: int) -> "WarmStart":
+    def as_warm_start(self) -> "WarmStart":
         """This single-scenario solution in the nominal transcription's layout (X, P, Z):
         a ``warm_start`` for :func:`solve_scenarios` (its input rows are the template's
         scale: pass ``warm_input_scale=None``)."""
         if len(self.X) != 1 or self.w is None:
             raise InputError("warm_start", len(self.X), "a solved single-scenario problem")
-        nX, nP = nx * (n_intervals + 1), self.U.size
+        nX, nP = self.X[0].size, self.U.size
         perm = lambda v: np.concatenate([v[nP:nP + nX], v[:nP], v[nP + nX:]])  # noqa: E731
         return WarmStart(U=self.U, w=perm(self.w), lam_w=perm(self.lam_x), lam_g=self.lam_g)
 
